@@ -1,0 +1,97 @@
+# auv_mpc_ros parameters: the one source of numbers for the ROS nodes, the headless
+# simulator and the design report.  ROS 2 params-file format (ros2 run ... --ros-args
+# --params-file config/auv_mpc.yaml).  SI units and radians; floats keep a decimal point.
+# Sign conventions (marine, as in the paper): depth positive down, pitch positive nose-up,
+# heading clockwise from north; a positive rudder yaws to port, a positive stern plane
+# pitches the nose down.
+
+plant_simulator:
+  ros__parameters:
+    plant: remus100              # linear (the paper's decoupled models) | remus100 (6-DOF)
+    integration_step: 0.01       # s, fixed-step RK4 (remus100) / exact ZOH step (linear)
+    publish_rate: 50.0           # Hz, odom in real-time mode
+    seed: 0                      # sensor-noise generator seed
+    initial:
+      depth: 0.0                 # m
+      heading: 0.0               # rad
+      speed: 1.54                # m/s
+    actuators:
+      fin_max: 0.237             # rad (13.6 deg, Prestero)
+      fin_rate_max: 0.5          # rad/s, servo slew limit (above the controller's 0.1 rad / 0.2 s)
+      fin_time_constant: 0.1     # s, first-order lag
+      thrust_min: 0.0            # N
+      thrust_max: 11.0           # N
+      thrust_time_constant: 0.5  # s
+    current:
+      speed: 0.0                 # m/s, horizontal ocean current
+      direction: 0.0             # rad, direction the current flows towards, clockwise from north
+      vertical: 0.0              # m/s, positive down
+    noise:
+      position_std: 0.0          # m
+      angle_std: 0.0             # rad
+      linear_velocity_std: 0.0   # m/s
+      angular_velocity_std: 0.0  # rad/s
+    hydrodynamic_scale: 1.0      # multiplies every hydrodynamic coefficient (robustness studies)
+
+speed_controller:
+  ros__parameters:
+    control_period: 0.2          # s, MPC sample time Ts (Table II)
+    model:
+      mass: 31.41                # kg, m - X_u' (REMUS 100)
+      damping: 4.99              # kg/s, tangent of the quadratic drag at 1.54 m/s
+      thrust_deduction: 0.1
+    mpc:
+      laguerre_pole: 0.5         # discrete Laguerre pole a, 0 <= a < 1
+      laguerre_terms: 5          # N (Table II control horizon)
+      prediction_horizon: 50     # Np (Table II)
+      output_weight: 1.0         # Q = w C^T C on the augmented state
+      input_rate_weight: 0.01    # R_L on the Laguerre coefficients (sum of Delta u^2)
+    continuous:
+      laguerre_pole: 1.0         # 1/s, continuous Laguerre pole p (design report)
+      prediction_time: 10.0      # s, Tp (= 50 x 0.2 s)
+    limits:
+      input_min: 0.0             # N
+      input_max: 11.0            # N
+      input_rate_max: 2.0        # N per control period
+    setpoint:
+      min: 0.0                   # m/s
+      max: 2.5                   # m/s
+
+steering_controller:
+  ros__parameters:
+    control_period: 0.2
+    mpc:
+      laguerre_pole: 0.5
+      laguerre_terms: 5
+      prediction_horizon: 50
+      output_weight: 1.0
+      input_rate_weight: 1.0
+    continuous:
+      laguerre_pole: 1.0
+      prediction_time: 10.0
+    limits:
+      input_min: -0.237          # rad
+      input_max: 0.237           # rad
+      input_rate_max: 0.1        # rad per control period
+
+depth_controller:
+  ros__parameters:
+    control_period: 0.2
+    mpc:
+      laguerre_pole: 0.5
+      laguerre_terms: 5
+      prediction_horizon: 50
+      output_weight: 1.0
+      input_rate_weight: 1.0
+    continuous:
+      laguerre_pole: 1.0
+      prediction_time: 10.0
+    limits:
+      input_min: -0.237          # rad
+      input_max: 0.237           # rad
+      input_rate_max: 0.1        # rad per control period
+      pitch_max: 0.349           # rad (20 deg), enforced over the prediction horizon
+      depth_min: 0.0             # m, the surface
+    setpoint:
+      min: 0.0                   # m
+      max: 100.0                 # m, REMUS 100 depth rating
