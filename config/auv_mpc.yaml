@@ -92,6 +92,8 @@ depth_controller:
       input_rate_max: 0.1        # rad per control period
       pitch_max: 0.349           # rad (20 deg), enforced over the prediction horizon
       depth_min: 0.0             # m, the surface
+      depth_min_penalty: 10000.0 # slack weight: lets the ~1 cm inverse response of a dive
+                                 # from the surface (RHP zero at +3.42) violate depth_min
     setpoint:
       min: 0.0                   # m
       max: 100.0                 # m, REMUS 100 depth rating

@@ -80,16 +80,16 @@ class LinearModel:
 
     @property
     def n_states(self) -> int:
-        """Number of states."""
+        """Return the number of states."""
         return self.A.shape[0]
 
     @property
     def is_discrete(self) -> bool:
-        """True for a sampled (difference-equation) model."""
+        """Tell whether this is a sampled (difference-equation) model."""
         return self.sample_time is not None
 
     def state_index(self, name: str) -> int:
-        """Index of the state called ``name``; ValueError if there is none."""
+        """Return the index of the state called ``name``; ValueError if there is none."""
         try:
             return self.state_names.index(name)
         except ValueError:
@@ -131,7 +131,7 @@ class LinearModel:
             sample_time=sample_time, description=self.description)
 
     def eigenvalues(self) -> np.ndarray:
-        """Eigenvalues of A (rad/s for continuous, dimensionless for discrete models)."""
+        """Return the eigenvalues of A (rad/s if continuous, dimensionless if discrete)."""
         return np.linalg.eigvals(self.A)
 
 
@@ -208,3 +208,40 @@ def depth_model() -> LinearModel:
         state_names=('w', 'q', 'z', 'theta'), input_name='stern_plane', output_name='z',
         state_units=('m/s', 'rad/s', 'm', 'rad'), input_unit='rad',
         description='depth (heave-pitch), eq. (7)-(8)')
+
+
+def augment_discrete(model: LinearModel) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    Integrator-augmented discrete model on x = [Delta x_m; y] with input Delta u.
+
+    x(k+1) = [[A_m, 0], [C_m A_m, 1]] x(k) + [[B_m], [C_m B_m]] Delta u(k), y = [0 1] x.
+    """
+    if not model.is_discrete:
+        raise ValueError('augment_discrete needs a discrete model; call discretise() first')
+    n = model.n_states
+    A = np.zeros((n + 1, n + 1))
+    A[:n, :n] = model.A
+    A[n:, :n] = model.C @ model.A
+    A[n, n] = 1.0
+    B = np.vstack([model.B, model.C @ model.B])
+    C = np.zeros((1, n + 1))
+    C[0, n] = 1.0
+    return A, B, C
+
+
+def augment_continuous(model: LinearModel) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    Integrator-augmented continuous model of the paper's eq. (10)-(13).
+
+    State [x_m'; y], input u': x' = [[A_m, 0], [C_m, 0]] x + [[B_m], [0]] u', y = [0 1] x.
+    """
+    if model.is_discrete:
+        raise ValueError('augment_continuous needs a continuous-time model')
+    n = model.n_states
+    A = np.zeros((n + 1, n + 1))
+    A[:n, :n] = model.A
+    A[n:, :n] = model.C
+    B = np.vstack([model.B, np.zeros((1, 1))])
+    C = np.zeros((1, n + 1))
+    C[0, n] = 1.0
+    return A, B, C

@@ -68,7 +68,7 @@ class VehicleState:
         return cls(*values.tolist())
 
     def is_finite(self) -> bool:
-        """True when every field is a finite number."""
+        """Tell whether every field is a finite number."""
         return bool(np.all(np.isfinite(astuple(self))))
 
 
@@ -87,7 +87,7 @@ class Commands:
 
 @dataclass(frozen=True)
 class Setpoints:
-    """Autopilot set points: speed u (m/s), compass heading (rad, clockwise from north), depth (m)."""
+    """Autopilot set points: speed u (m/s), heading (rad, clockwise from north), depth (m)."""
 
     speed: float
     heading: float
@@ -107,7 +107,7 @@ class Plant(Protocol):
 
     @property
     def time(self) -> float:
-        """Simulation time (s) since the last reset."""
+        """Seconds of simulation since the last reset."""
 
     @property
     def state(self) -> VehicleState:

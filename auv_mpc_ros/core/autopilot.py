@@ -1,0 +1,188 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The three decoupled autopilots (speed, steering, depth) built from the params file.
+
+Each axis maps fields of the full :class:`VehicleState` onto the state of the
+paper's subsystem model, owns one :class:`Controller`, and writes one actuator
+command.  The same objects drive the headless simulator and the ROS nodes.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Callable, Dict, Mapping, Optional, Tuple
+
+import numpy as np
+
+from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
+from .models import depth_model, LinearModel, speed_model, steering_model
+from .vehicle import Commands, Setpoints, VehicleState
+
+AXES = ('speed', 'steering', 'depth')
+COMMAND_FIELDS = {'speed': 'thrust', 'steering': 'rudder', 'depth': 'stern_plane'}
+SETPOINT_FIELDS = {'speed': 'speed', 'steering': 'heading', 'depth': 'depth'}
+
+
+def node_name(axis: str) -> str:
+    """ROS node (and params-file section) name of an axis controller."""
+    return f'{axis}_controller'
+
+
+def _speed_model(params: Mapping) -> LinearModel:
+    # Position is unobservable from u (zero gain): the controller uses the [u] part.
+    return speed_model(params['model.mass'], params['model.damping'],
+                       params['model.thrust_deduction']).select(['u'])
+
+
+def _depth_limits(params: Mapping) -> Tuple[StateLimit, ...]:
+    return (StateLimit('theta', -params['limits.pitch_max'], params['limits.pitch_max']),
+            StateLimit('z', lower=params['limits.depth_min'],
+                       penalty=params['limits.depth_min_penalty']))
+
+
+@dataclass(frozen=True)
+class AxisSpec:
+    """How one axis reads the vehicle state: VehicleState fields in model-state order."""
+
+    state_fields: Tuple[str, ...]
+    build_model: Callable[[Mapping], LinearModel]
+    build_state_limits: Callable[[Mapping], Tuple[StateLimit, ...]]
+    wrap_output: bool
+
+
+AXIS_SPECS = {
+    'speed': AxisSpec(('u',), _speed_model, lambda params: (), False),
+    'steering': AxisSpec(('v', 'r', 'yaw'), lambda params: steering_model(),
+                         lambda params: (), True),
+    'depth': AxisSpec(('w', 'q', 'down', 'pitch'), lambda params: depth_model(),
+                      _depth_limits, False),
+}
+
+
+class AxisController:
+    """One autopilot axis: a :class:`Controller` wired to the vehicle state and a command."""
+
+    def __init__(self, axis: str, controller: Controller,
+                 setpoint_range: Tuple[float, float] = (-math.inf, math.inf)):
+        """
+        Wrap ``controller`` for ``axis``.
+
+        :param setpoint_range: accepted set points (output unit), for input validation.
+        """
+        self.axis = axis
+        self.command_field = COMMAND_FIELDS[axis]
+        self.setpoint_field = SETPOINT_FIELDS[axis]
+        self.controller = controller
+        self.setpoint_range = setpoint_range
+        self._fields = AXIS_SPECS[axis].state_fields
+
+    def model_state(self, state: VehicleState) -> np.ndarray:
+        """Read the subsystem model state (model units) from the vehicle state."""
+        return np.array([getattr(state, name) for name in self._fields])
+
+    def step(self, state: VehicleState, setpoint: float) -> StepResult:
+        """Command (input unit) for the coming control period from the measured state."""
+        return self.controller.step(self.model_state(state), setpoint,
+                                    applied_input=getattr(state, self.command_field))
+
+    def reset(self, previous_input: Optional[float] = None) -> None:
+        """Forget the memory; the next step starts bumpless from the actuator position."""
+        self.controller.reset(previous_input)
+
+
+def _require(params: Mapping, names) -> None:
+    missing = [name for name in names if name not in params]
+    if missing:
+        raise ValueError(f'missing parameter(s): {", ".join(missing)}')
+
+
+def controller_from_params(axis: str, params: Mapping) -> Controller:
+    """
+    Build the :class:`Controller` of ``axis`` from its flat params-file section.
+
+    Raises ValueError naming the offending parameter(s).
+    """
+    if axis not in AXIS_SPECS:
+        raise ValueError(f'unknown axis {axis!r}; choose one of {AXES}')
+    spec = AXIS_SPECS[axis]
+    settings_names = {
+        'sample_time': 'control_period', 'laguerre_pole': 'mpc.laguerre_pole',
+        'laguerre_terms': 'mpc.laguerre_terms', 'prediction_horizon': 'mpc.prediction_horizon',
+        'output_weight': 'mpc.output_weight', 'input_rate_weight': 'mpc.input_rate_weight'}
+    limit_names = {'lower': 'limits.input_min', 'upper': 'limits.input_max',
+                   'rate': 'limits.input_rate_max'}
+    _require(params, list(settings_names.values()) + list(limit_names.values()))
+    try:
+        settings = MpcSettings(**{key: params[name] for key, name in settings_names.items()})
+    except (ValueError, TypeError) as error:
+        raise ValueError(f'{node_name(axis)} mpc/control_period parameters: {error}') from None
+    try:
+        limits = InputLimits(**{key: params[name] for key, name in limit_names.items()})
+        state_limits = spec.build_state_limits(params)
+    except (ValueError, TypeError) as error:
+        raise ValueError(f'{node_name(axis)} limits.* parameters: {error}') from None
+    except KeyError as error:
+        raise ValueError(f'missing parameter: {error.args[0]}') from None
+    try:
+        model = spec.build_model(params)
+    except (ValueError, TypeError) as error:
+        raise ValueError(f'{node_name(axis)} model.* parameters: {error}') from None
+    except KeyError as error:
+        raise ValueError(f'missing parameter: {error.args[0]}') from None
+    return Controller(model, settings, limits, state_limits, wrap_output=spec.wrap_output)
+
+
+def build_axis_controller(axis: str, params: Mapping) -> AxisController:
+    """Build the :class:`AxisController` of ``axis`` from its flat params-file section."""
+    controller = controller_from_params(axis, params)
+    setpoint_range = (params.get('setpoint.min', -math.inf), params.get('setpoint.max', math.inf))
+    if not setpoint_range[0] < setpoint_range[1]:
+        raise ValueError(f'{node_name(axis)}: need setpoint.min < setpoint.max, got '
+                         f'{setpoint_range}')
+    return AxisController(axis, controller, setpoint_range)
+
+
+class Autopilot:
+    """The three axis controllers stepped together at one control period."""
+
+    def __init__(self, controllers: Mapping[str, AxisController]):
+        """Combine one :class:`AxisController` per axis of :data:`AXES`."""
+        if set(controllers) != set(AXES):
+            raise ValueError(f'need one controller per axis {AXES}, got {sorted(controllers)}')
+        periods = {c.controller.settings.sample_time for c in controllers.values()}
+        if len(periods) != 1:
+            raise ValueError(f'all axes must share one control period, got {sorted(periods)}')
+        self.controllers: Dict[str, AxisController] = dict(controllers)
+        self.control_period = periods.pop()
+
+    @classmethod
+    def from_params(cls, params_by_node: Mapping[str, Mapping]) -> 'Autopilot':
+        """Build from :func:`auv_mpc_ros.core.config.load_params` output."""
+        return cls({axis: build_axis_controller(axis, params_by_node[node_name(axis)])
+                    for axis in AXES})
+
+    def step(self, state: VehicleState,
+             setpoints: Setpoints) -> Tuple[Commands, Dict[str, StepResult]]:
+        """Commands for the coming control period and each axis' step result."""
+        results = {axis: controller.step(state, getattr(setpoints, controller.setpoint_field))
+                   for axis, controller in self.controllers.items()}
+        commands = Commands(**{COMMAND_FIELDS[axis]: result.input
+                               for axis, result in results.items()})
+        return commands, results
+
+    def reset(self) -> None:
+        """Reset every axis (bumpless restart from the actuator positions)."""
+        for controller in self.controllers.values():
+            controller.reset()

@@ -1,0 +1,333 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Receding-horizon Laguerre MPC with input, rate and state constraints.
+
+Each step builds the augmented state x = [Delta x_m(k); y(k) - r] from the
+measured state and the controller's memory, takes the unconstrained optimum
+eta = -Omega^-1 Psi x, and only when that violates a constraint over the
+horizon solves the QP
+
+    min  eta^T Omega eta + 2 eta^T Psi x + rho |eps|^2 + rho_1 sum(eps)
+    s.t. |Delta u(k+i)| <= rate,  u_min <= u(k+i) <= u_max,
+         lower - eps <= x_m,s(k+m) <= upper + eps,  eps >= 0,
+
+with DAQP (a dual active-set solver), whitened by Omega = U^T U and warm-started
+with the previous active set.  State limits are soft so the QP is never
+infeasible; if the solver still fails, the saturated unconstrained law is used.
+"""
+
+from dataclasses import dataclass
+import enum
+import math
+import time
+from typing import Optional, Sequence
+
+import daqp
+import numpy as np
+from scipy.linalg import solve_triangular
+
+from .design import design_discrete, discrete_prediction, MpcDesign
+from .models import LinearModel
+
+#: DAQP's "infinite" bound.
+_INFINITY = 1e30
+#: Constraint violation (in the constraint's units) tolerated before solving the QP.
+_FEASIBILITY_TOLERANCE = 1e-9
+_DAQP_OPTIMAL = 1
+
+
+def wrap_angle(angle: float) -> float:
+    """Wrap an angle (rad) to (-pi, pi]."""
+    wrapped = math.remainder(angle, 2.0 * math.pi)
+    return math.pi if wrapped == -math.pi else wrapped
+
+
+@dataclass(frozen=True)
+class MpcSettings:
+    """
+    Tuning of a discrete Laguerre MPC.
+
+    :param sample_time: control period Ts (s).
+    :param laguerre_pole: discrete Laguerre pole a in [0, 1).
+    :param laguerre_terms: number of Laguerre terms N (the control horizon).
+    :param prediction_horizon: Np (samples).
+    :param output_weight: weight on the squared output error (Q = w C^T C).
+    :param input_rate_weight: weight on the Laguerre coefficients (sum of Delta u^2).
+    """
+
+    sample_time: float = 0.2
+    laguerre_pole: float = 0.5
+    laguerre_terms: int = 5
+    prediction_horizon: int = 50
+    output_weight: float = 1.0
+    input_rate_weight: float = 1.0
+
+    def __post_init__(self):
+        if not self.sample_time > 0.0:
+            raise ValueError(f'sample_time must be positive, got {self.sample_time}')
+        if not self.output_weight > 0.0:
+            raise ValueError(f'output_weight must be positive, got {self.output_weight}')
+        if not (isinstance(self.laguerre_terms, int) and isinstance(self.prediction_horizon, int)):
+            raise ValueError('laguerre_terms and prediction_horizon must be integers')
+        if self.laguerre_terms > self.prediction_horizon:
+            raise ValueError(
+                f'laguerre_terms ({self.laguerre_terms}) cannot exceed the prediction '
+                f'horizon ({self.prediction_horizon})')
+
+
+@dataclass(frozen=True)
+class InputLimits:
+    """Input magnitude limits (input unit) and rate limit (input unit per control period)."""
+
+    lower: float
+    upper: float
+    rate: float
+
+    def __post_init__(self):
+        if not (math.isfinite(self.lower) and math.isfinite(self.upper)
+                and self.lower < self.upper):
+            raise ValueError(f'need finite input limits lower < upper, got {self.lower}, '
+                             f'{self.upper}')
+        if not self.rate > 0.0:
+            raise ValueError(f'input rate limit must be positive, got {self.rate}')
+
+
+@dataclass(frozen=True)
+class StateLimit:
+    """
+    Soft bounds on one model state over the prediction horizon (state units).
+
+    ``penalty`` weighs the slack that softens the bound, both quadratically and
+    linearly (an exact penalty: above the constraint's Lagrange multiplier the
+    bound holds whenever it can).  The default makes the bound practically hard;
+    a small one lets the controller trade a brief violation for performance
+    (e.g. the initial inverse response of depth, a right-half-plane zero).
+    """
+
+    state: str
+    lower: float = -math.inf
+    upper: float = math.inf
+    penalty: float = 1e8
+
+    def __post_init__(self):
+        if math.isnan(self.lower) or math.isnan(self.upper) or not self.lower < self.upper:
+            raise ValueError(f'state limit on {self.state!r} needs lower < upper, got '
+                             f'{self.lower}, {self.upper}')
+        if not self.penalty > 0.0:
+            raise ValueError(f'state limit penalty must be positive, got {self.penalty}')
+
+
+class StepStatus(enum.Enum):
+    """How a control step was computed."""
+
+    UNCONSTRAINED = 0
+    CONSTRAINED = 1
+    FALLBACK = 2
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """
+    Outcome of one control step.
+
+    ``input`` is the command to hold for one period (input unit), ``active_constraints``
+    the number of constraints active at the QP solution, ``solve_time`` the wall time of
+    the step (s), ``slack`` the largest state-constraint softening, ``message`` a reason
+    for anything unusual (empty when all is well).
+    """
+
+    input: float  # noqa: A003 - the MPC input u, the name used throughout the paper
+    status: StepStatus
+    active_constraints: int = 0
+    solve_time: float = 0.0
+    slack: float = 0.0
+    message: str = ''
+
+
+class Controller:
+    """
+    Laguerre DMPC for one subsystem, with integral action and constraints.
+
+    ``step(state, setpoint)`` is the receding-horizon law at the sample time: it
+    returns the input to hold until the next step and keeps the previous state
+    and input as its memory.  ``reset()`` forgets that memory (the next step is
+    then bumpless from the input given to ``reset``).
+    """
+
+    def __init__(self, model: LinearModel, settings: MpcSettings, limits: InputLimits,
+                 state_limits: Sequence[StateLimit] = (), wrap_output: bool = False):
+        """
+        Design the controller.
+
+        :param model: continuous-time model of the subsystem (discretised here by ZOH).
+        :param settings: MPC tuning.
+        :param limits: input magnitude and rate limits.
+        :param state_limits: soft state limits over the prediction horizon.
+        :param wrap_output: treat the output as an angle (errors wrapped to (-pi, pi]).
+        """
+        if model.is_discrete:
+            raise ValueError('Controller needs the continuous-time model; it discretises it')
+        self.model = model
+        self.settings = settings
+        self.limits = limits
+        self.state_limits = tuple(state_limits)
+        self.wrap_output = wrap_output
+        self.design: MpcDesign = design_discrete(
+            model.discretise(settings.sample_time), settings.laguerre_pole,
+            settings.laguerre_terms, settings.prediction_horizon,
+            R=settings.input_rate_weight / settings.output_weight)
+        self._output_index = int(np.flatnonzero(model.C[0])[0])
+        self._build_constraints()
+        self.reset()
+
+    def _build_constraints(self) -> None:
+        """Precompute G eta <= h0 + Hx [x; x_m; u_prev] for all constraints."""
+        design, n_m = self.design, self.model.n_states
+        n, terms = design.A.shape[0], design.terms
+        prediction = discrete_prediction(design.A, design.B, design.A_laguerre, design.L0,
+                                         int(design.horizon))
+        Np = prediction.rates.shape[0]
+        context = n + n_m + 1  # the right-hand side depends on [x; x_m; u_prev]
+        rate_rows = np.vstack([prediction.rates, -prediction.rates])
+        rate_rhs = np.full(2 * Np, self.limits.rate)
+        cumulative = np.cumsum(prediction.rates, axis=0)
+        input_rows = np.vstack([cumulative, -cumulative])
+        input_rhs = np.concatenate([np.full(Np, self.limits.upper),
+                                    np.full(Np, -self.limits.lower)])
+        input_context = np.zeros((2 * Np, context))
+        input_context[:Np, -1] = -1.0
+        input_context[Np:, -1] = 1.0
+        rows, rhs, contexts, slack_of_row = [rate_rows, input_rows], [rate_rhs, input_rhs], \
+            [np.zeros((2 * Np, context)), input_context], [np.full(4 * Np, -1)]
+        # x_m(k+m) = x_m(k) + sum_{j<=m} Delta x_m(k+j): cumulative free and forced parts.
+        free = np.cumsum(prediction.state_free[:, :n_m, :], axis=0)
+        forced = np.cumsum(prediction.state_forced[:, :n_m, :], axis=0)
+        for slack, limit in enumerate(self.state_limits):
+            s = self.model.state_index(limit.state)
+            for sign, bound in ((1.0, limit.upper), (-1.0, -limit.lower)):
+                if not math.isfinite(bound):
+                    continue
+                row_context = np.zeros((Np, context))
+                row_context[:, :n] = -sign * free[:, s, :]
+                row_context[:, n + s] = -sign
+                rows.append(sign * forced[:, s, :])
+                rhs.append(np.full(Np, bound))
+                contexts.append(row_context)
+                slack_of_row.append(np.full(Np, slack))
+        self._G = np.vstack(rows)
+        self._h0 = np.concatenate(rhs)
+        self._H = np.vstack(contexts)
+        slack_of_row = np.concatenate(slack_of_row)
+        # Whitened QP in z = [eps; xi] with xi = U eta (so the Hessian is the identity).
+        n_slack = len(self.state_limits)
+        U = self.design.omega_factor
+        G_xi = solve_triangular(U, self._G.T, trans='T').T
+        slack_block = np.zeros((self._G.shape[0], n_slack))
+        for slack in range(n_slack):
+            slack_block[slack_of_row == slack, slack] = -1.0
+        self._qp_A = np.ascontiguousarray(np.hstack([slack_block, G_xi]))
+        penalties = np.array([limit.penalty for limit in self.state_limits])
+        self._qp_H = np.diag(np.concatenate([penalties, np.ones(terms)]))
+        self._qp_f_slack = penalties
+        self._qp_linear = U @ self.design.eta_gain
+        self._qp_blower = np.concatenate([np.zeros(n_slack),
+                                          np.full(self._G.shape[0], -_INFINITY)])
+        self._n_slack = n_slack
+
+    def reset(self, previous_input: Optional[float] = None) -> None:
+        """
+        Forget the controller memory.
+
+        :param previous_input: the input currently applied (input unit); the next
+            step moves from it (bumpless).  None means: take it from the next
+            step's ``applied_input`` argument, else the middle of the input range
+            clipped to zero where allowed.
+        """
+        self._previous_state = None
+        self._previous_input = previous_input
+        self._sense = np.zeros(self._qp_blower.size, dtype=np.int32)
+
+    @property
+    def previous_input(self) -> Optional[float]:
+        """Return the input applied over the last period (None right after a reset)."""
+        return self._previous_input
+
+    def augmented_state(self, state: np.ndarray, setpoint: float) -> np.ndarray:
+        """Form the MPC state [Delta x_m(k); y(k) - r] from ``state`` and the memory."""
+        delta = state - (state if self._previous_state is None else self._previous_state)
+        error = state[self._output_index] - setpoint
+        if self.wrap_output:
+            delta[self._output_index] = wrap_angle(delta[self._output_index])
+            error = wrap_angle(error)
+        return np.append(delta, error)
+
+    def step(self, state: Sequence[float], setpoint: float,
+             applied_input: Optional[float] = None) -> StepResult:
+        """
+        Compute the input for the coming control period; never raises on bad numbers.
+
+        :param state: measured model state x_m (model units, model state order).
+        :param setpoint: output reference r (output unit).
+        :param applied_input: actuator position now, used after a reset for a
+            bumpless start (ignored otherwise).
+        """
+        start = time.perf_counter()
+        state = np.asarray(state, dtype=float)
+        limits = self.limits
+        if self._previous_input is None:
+            fallback = applied_input if applied_input is not None and math.isfinite(
+                applied_input) else min(max(0.0, limits.lower), limits.upper)
+            self._previous_input = min(max(fallback, limits.lower), limits.upper)
+        u_prev = self._previous_input
+        if state.shape != (self.model.n_states,) or not np.all(np.isfinite(state)) \
+                or not math.isfinite(setpoint):
+            return StepResult(u_prev, StepStatus.FALLBACK, solve_time=time.perf_counter() - start,
+                              message='non-finite state or set point: input held')
+        x = self.augmented_state(state, setpoint)
+        eta = -self.design.eta_gain @ x
+        h = self._h0 + self._H @ np.concatenate([x, state, [u_prev]])
+        status, active, slack, message = StepStatus.UNCONSTRAINED, 0, 0.0, ''
+        if np.any(self._G @ eta > h + _FEASIBILITY_TOLERANCE):
+            solution = self._solve_qp(x, h)
+            if solution is None:
+                status, message = StepStatus.FALLBACK, 'QP solver failed: saturated law used'
+            else:
+                eta, active, slack = solution
+                status = StepStatus.CONSTRAINED
+                if slack > 1e-6:
+                    message = f'state limit softened by {slack:.3g}'
+        delta_u = min(max(float(self.design.L0 @ eta), -limits.rate), limits.rate)
+        u = min(max(u_prev + delta_u, limits.lower), limits.upper)
+        self._previous_state = state
+        self._previous_input = u
+        return StepResult(u, status, active, time.perf_counter() - start, slack, message)
+
+    def _solve_qp(self, x: np.ndarray, h: np.ndarray):
+        f = np.concatenate([self._qp_f_slack, self._qp_linear @ x])
+        bupper = np.concatenate([np.full(self._n_slack, _INFINITY), h])
+        try:
+            z, _, exitflag, info = daqp.solve(self._qp_H, f, self._qp_A, bupper,
+                                              self._qp_blower, self._sense)
+        except Exception:  # noqa: B902 - a solver error must never escape a control step
+            return None
+        if exitflag != _DAQP_OPTIMAL or not np.all(np.isfinite(z)):
+            self._sense[:] = 0
+            return None
+        active = np.asarray(info['lam']) != 0.0
+        self._sense = active.astype(np.int32)
+        slack = z[:self._n_slack]
+        eta = solve_triangular(self.design.omega_factor, z[self._n_slack:])
+        return eta, int(active.sum()), float(slack.max()) if slack.size else 0.0
