@@ -1,0 +1,68 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Autopilot wiring: vehicle-state fields, commands, params validation."""
+
+import math
+
+import pytest
+
+from auv_mpc_ros.core.autopilot import (
+    AXES, Autopilot, build_axis_controller, COMMAND_FIELDS, node_name)
+from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.controller import StepStatus
+from auv_mpc_ros.core.vehicle import Commands, Setpoints, VehicleState
+
+PARAMS = load_params()
+
+
+def test_autopilot_commands_each_actuator_from_its_own_axis():
+    autopilot = Autopilot.from_params(PARAMS)
+    assert autopilot.control_period == 0.2
+    state = VehicleState(u=1.54, thrust=4.3, yaw=0.0, down=5.0)
+    commands, results = autopilot.step(state, Setpoints(speed=1.54, heading=0.3, depth=5.0))
+    assert isinstance(commands, Commands)
+    assert set(results) == set(AXES)
+    for axis in AXES:
+        assert getattr(commands, COMMAND_FIELDS[axis]) == results[axis].input
+    # Heading set point to starboard (clockwise) needs negative rudder (positive yaws to port).
+    assert commands.rudder < 0.0
+    # Speed and depth already at their set points: bumpless, thrust stays at trim.
+    assert math.isclose(commands.thrust, 4.3, abs_tol=1e-9)
+    assert results['depth'].status is not StepStatus.FALLBACK
+
+
+def test_axis_controllers_read_the_marine_state_fields():
+    depth = build_axis_controller('depth', PARAMS[node_name('depth')])
+    state = VehicleState(w=0.1, q=0.2, down=3.0, pitch=-0.1)
+    assert depth.model_state(state).tolist() == [0.1, 0.2, 3.0, -0.1]
+    steering = build_axis_controller('steering', PARAMS[node_name('steering')])
+    assert steering.model_state(VehicleState(v=1.0, r=2.0, yaw=3.0)).tolist() == [1.0, 2.0, 3.0]
+
+
+def test_setpoint_ranges_come_from_the_params_file():
+    assert build_axis_controller('depth', PARAMS['depth_controller']).setpoint_range == (0.0, 100.0)
+    assert build_axis_controller('speed', PARAMS['speed_controller']).setpoint_range == (0.0, 2.5)
+    heading = build_axis_controller('steering', PARAMS['steering_controller'])
+    assert heading.setpoint_range == (-math.inf, math.inf)
+    with pytest.raises(ValueError, match='setpoint.min < setpoint.max'):
+        build_axis_controller('depth', dict(PARAMS['depth_controller'], **{'setpoint.max': -1.0}))
+
+
+def test_unknown_axis_and_incomplete_autopilot_are_refused():
+    with pytest.raises(ValueError, match='unknown axis'):
+        build_axis_controller('roll', PARAMS['depth_controller'])
+    controllers = {'depth': build_axis_controller('depth', PARAMS['depth_controller'])}
+    with pytest.raises(ValueError, match='one controller per axis'):
+        Autopilot(controllers)
