@@ -40,6 +40,10 @@ _NOISE_GROUPS = {
 }
 
 
+class PlantDivergedError(RuntimeError):
+    """The integration left the valid region of the model (non-finite, or |pitch| near 90 deg)."""
+
+
 @dataclass(frozen=True)
 class NoiseStd:
     """Standard deviations of the additive Gaussian sensor noise (m, rad, m/s, rad/s)."""

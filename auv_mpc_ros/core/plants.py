@@ -1,0 +1,102 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Build a vehicle plant from the ``plant_simulator`` parameters of ``config/auv_mpc.yaml``.
+
+``plant`` selects the class from :data:`PLANTS`; the other keys
+(``integration_step``, ``seed``, ``actuators.*``, ``current.*``, ``noise.*``,
+``hydrodynamic_scale``) configure it.  The linear plant also needs the speed
+model of the speed controller (``model.*`` of node ``speed_controller``), so that
+the paper's plant and the controller's model are the same numbers.
+"""
+
+import math
+from typing import Any, Dict, Mapping, Optional
+
+from .actuators import ActuatorLimits
+from .linear_plant import LinearPlant
+from .models import speed_model
+from .plant_base import NoiseStd, SensorNoise
+from .remus100 import OceanCurrent, Remus100Plant
+from .vehicle import Plant, VehicleState
+
+Params = Mapping[str, Any]
+
+
+def _noise(params: Params) -> SensorNoise:
+    std = NoiseStd(**{group: float(params.get(f'noise.{group}_std', 0.0))
+                      for group in ('position', 'angle', 'linear_velocity', 'angular_velocity')})
+    return SensorNoise(std, seed=params.get('seed', 0))
+
+
+def _linear(params: Params, speed_params: Params) -> LinearPlant:
+    model = speed_model(**{name: float(speed_params[f'model.{name}'])
+                           for name in ('mass', 'damping', 'thrust_deduction')
+                           if f'model.{name}' in speed_params})
+    # The paper's actuators are instantaneous: saturation only, no lag or slew.
+    return LinearPlant(dt=float(params.get('integration_step', 0.01)), speed=model,
+                       limits=ActuatorLimits.from_params(params), noise=_noise(params))
+
+
+def _remus100(params: Params, speed_params: Params) -> Remus100Plant:
+    current = OceanCurrent(speed=float(params.get('current.speed', 0.0)),
+                           direction=float(params.get('current.direction', 0.0)),
+                           vertical=float(params.get('current.vertical', 0.0)))
+    return Remus100Plant(dt=float(params.get('integration_step', 0.01)),
+                         limits=ActuatorLimits.from_params(params), current=current,
+                         noise=_noise(params),
+                         hydrodynamic_scale=float(params.get('hydrodynamic_scale', 1.0)))
+
+
+#: Plant builders by the ``plant`` parameter value.
+PLANTS = {'linear': _linear, 'remus100': _remus100}
+
+
+def make_plant(params: Params, speed_params: Optional[Params] = None) -> Plant:
+    """
+    Build the plant named by ``params['plant']``.
+
+    :param params: flat ``plant_simulator`` parameters (``load_params()['plant_simulator']``);
+        missing keys take the defaults of the classes.
+    :param speed_params: flat ``speed_controller`` parameters, whose ``model.mass``,
+        ``model.damping`` and ``model.thrust_deduction`` set the linear plant's
+        speed model (defaults: :func:`~auv_mpc_ros.core.models.speed_model`'s).
+        Ignored by ``remus100``.
+    :return: a :class:`LinearPlant` or :class:`Remus100Plant`, not yet reset.
+    """
+    name = params.get('plant', 'remus100')
+    if name not in PLANTS:
+        raise ValueError(f'unknown plant {name!r}; valid choices: {sorted(PLANTS)}')
+    return PLANTS[name](params, speed_params if speed_params is not None else {})
+
+
+def initial_state(params: Params, plant: Plant) -> VehicleState:
+    """
+    Return the trimmed start state of the ``initial.*`` parameters for ``plant``.
+
+    Depth ``initial.depth`` (m), heading ``initial.heading`` (rad), surge speed
+    ``initial.speed`` (m/s), level, fins at zero and the thrust at the plant's
+    ``trim_thrust`` for that speed (N; 0 for a plant without one).
+    """
+    speed = float(params.get('initial.speed', 0.0))
+    values: Dict[str, float] = {
+        'down': float(params.get('initial.depth', 0.0)),
+        'yaw': float(params.get('initial.heading', 0.0)),
+        'u': speed,
+    }
+    if not all(math.isfinite(value) for value in values.values()):
+        raise ValueError(f'initial.* parameters must be finite, got {values}')
+    trim = getattr(plant, 'trim_thrust', None)
+    return VehicleState(thrust=trim(speed) if trim is not None else 0.0, **values)
