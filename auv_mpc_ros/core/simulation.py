@@ -1,0 +1,227 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The headless closed loop: a plant flown by the autopilot over a scenario.
+
+:func:`simulate` is the one definition of the loop; the ROS lockstep plant
+node reproduces exactly its sequence of calls (see its docstring), so a ROS
+run and a headless run of the same scenario give the same trajectory.
+"""
+
+from dataclasses import dataclass, field
+import math
+from operator import attrgetter
+import time as wall_clock
+from typing import Callable, Optional
+
+import numpy as np
+
+from .autopilot import Autopilot, AXES, COMMAND_FIELDS, SETPOINT_FIELDS
+from .scenarios import Scenario, SETPOINT_STATE_FIELDS
+from .vehicle import Plant, Setpoints, STATE_FIELDS, VehicleState
+
+#: Relative tolerance for a duration to be a whole number of control periods.
+_PERIOD_TOLERANCE = 1e-9
+
+#: How many times :func:`simulate` reports progress over a run.
+PROGRESS_REPORTS = 100
+
+_state_values = attrgetter(*STATE_FIELDS)
+_command_values = attrgetter(*(COMMAND_FIELDS[axis] for axis in AXES))
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """
+    Log of a closed-loop run, one row per control instant t_k = k Ts, k = 0 .. n-1.
+
+    Row k holds what the loop saw and did at t_k: ``state`` the true state
+    and ``measured`` the state the autopilot was given (both in
+    :data:`~auv_mpc_ros.core.vehicle.STATE_FIELDS` order), ``setpoints`` the
+    set points (speed m/s, heading rad, depth m), ``commands`` the commands
+    held over [t_k, t_k + Ts) (thrust N, rudder rad, stern plane rad), and
+    per axis in :data:`~auv_mpc_ros.core.autopilot.AXES` order ``status``
+    (StepStatus value), ``solve_time`` (s), ``active_constraints`` and
+    ``slack`` (state-constraint softening).  ``final_state`` is the true
+    state at t_n = n Ts, after the last command.
+    """
+
+    scenario: Scenario
+    plant_name: str
+    control_period: float
+    plant_dt: float
+    time: np.ndarray
+    state: np.ndarray
+    measured: np.ndarray
+    setpoints: np.ndarray
+    commands: np.ndarray
+    status: np.ndarray
+    solve_time: np.ndarray
+    active_constraints: np.ndarray
+    slack: np.ndarray
+    final_state: np.ndarray
+    wall_time: float = field(default=0.0)
+
+    #: Names of the per-instant arrays, in the order :meth:`same_as` compares them.
+    ARRAYS = ('time', 'state', 'measured', 'setpoints', 'commands', 'status',
+              'active_constraints', 'slack', 'final_state')
+
+    @property
+    def n_steps(self) -> int:
+        """Number of control instants."""
+        return self.time.shape[0]
+
+    @property
+    def duration(self) -> float:
+        """Simulated time (s), n Ts."""
+        return self.n_steps * self.control_period
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second (inf if not timed)."""
+        return self.duration / self.wall_time if self.wall_time > 0.0 else math.inf
+
+    def field(self, name: str, measured: bool = False) -> np.ndarray:
+        """Column of the true (or measured) state field ``name`` over the run."""
+        if name not in STATE_FIELDS:
+            raise ValueError(f'unknown state field {name!r}; expected one of {STATE_FIELDS}')
+        log = self.measured if measured else self.state
+        return log[:, STATE_FIELDS.index(name)]
+
+    def _axis_index(self, axis: str) -> int:
+        if axis not in AXES:
+            raise ValueError(f'unknown axis {axis!r}; expected one of {AXES}')
+        return AXES.index(axis)
+
+    def output(self, axis: str) -> np.ndarray:
+        """Return the true controlled output of ``axis``: u (m/s), yaw (rad) or depth (m)."""
+        self._axis_index(axis)
+        return self.field(SETPOINT_STATE_FIELDS[SETPOINT_FIELDS[axis]])
+
+    def setpoint(self, axis: str) -> np.ndarray:
+        """Set point of ``axis`` over the run."""
+        return self.setpoints[:, self._axis_index(axis)]
+
+    def command(self, axis: str) -> np.ndarray:
+        """Command of ``axis`` over the run (N or rad)."""
+        return self.commands[:, self._axis_index(axis)]
+
+    def same_as(self, other: 'Trajectory') -> bool:
+        """Check that every logged array but the solve times is bitwise equal to ``other``'s."""
+        return all(np.array_equal(getattr(self, name), getattr(other, name))
+                   for name in self.ARRAYS)
+
+
+def control_steps(duration: float, control_period: float) -> int:
+    """Count the control instants in ``duration`` s; ValueError unless a positive whole number."""
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ValueError(f'duration must be a positive number of seconds, got {duration}')
+    n = round(duration / control_period)
+    if n < 1 or abs(n * control_period - duration) > _PERIOD_TOLERANCE * max(1.0, duration):
+        raise ValueError(f'duration {duration} s is not a whole number of control periods '
+                         f'Ts = {control_period} s')
+    return n
+
+
+def initial_state(plant: Plant, scenario: Scenario) -> VehicleState:
+    """
+    Return the state :func:`simulate` resets ``plant`` to.
+
+    The scenario's initial speed, heading and depth, all else zero except the
+    thrust, which is the plant's ``trim_thrust(speed)`` (N) when the plant has
+    one, so that the vehicle starts in trim.
+    """
+    state = scenario.initial_state()
+    trim = getattr(plant, 'trim_thrust', None)
+    if trim is None:
+        return state
+    values = state.to_array()
+    values[STATE_FIELDS.index('thrust')] = trim(scenario.initial.speed)
+    return VehicleState.from_array(values)
+
+
+def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
+             duration: Optional[float] = None, plant_name: str = '',
+             progress: Optional[Callable[[int, int], None]] = None) -> Trajectory:
+    """
+    Fly ``plant`` with ``autopilot`` over ``scenario`` and log every control instant.
+
+    The loop, with Ts = ``autopilot.control_period`` and n = duration / Ts:
+
+    1. ``plant.reset(initial_state(plant, scenario))`` (time 0, noise re-seeded),
+       then ``autopilot.reset()``.
+    2. For k = 0 .. n-1, at t_k = k * Ts (computed as a product, never summed):
+       ``measured = plant.measure()``;
+       ``setpoints = scenario.schedule`` at t_k (``Schedule.sample``);
+       ``commands, results = autopilot.step(measured, setpoints)``;
+       log row k (true state before the step, measured, set points,
+       commands, per-axis status / solve time / active constraints / slack);
+       ``plant.step(commands, Ts)`` (the plant integrates at its own dt).
+    3. ``final_state`` is the true state after the last ``plant.step``.
+
+    Nothing else touches the plant or the autopilot, so the same sequence of
+    calls (one measure, one autopilot step, one plant step per period) gives a
+    bitwise identical trajectory for a deterministic plant and autopilot.
+
+    :param plant: the vehicle (any :class:`~auv_mpc_ros.core.vehicle.Plant`).
+    :param autopilot: the three axis controllers.
+    :param scenario: set-point schedule, initial condition and duration.
+    :param duration: run length (s) instead of ``scenario.duration``; a whole
+        number of control periods.
+    :param plant_name: recorded in the trajectory (for plots and reports).
+    :param progress: called as ``progress(k, n)`` about
+        :data:`PROGRESS_REPORTS` times, after step k of n.
+    """
+    period = autopilot.control_period
+    n = control_steps(scenario.duration if duration is None else duration, period)
+    times = np.arange(n) * period
+    setpoints = scenario.schedule.sample(times)
+    setpoint_rows = setpoints.tolist()
+    n_fields, n_axes = len(STATE_FIELDS), len(AXES)
+    state_log = np.empty((n, n_fields))
+    measured_log = np.empty((n, n_fields))
+    command_log = np.empty((n, n_axes))
+    status_log = np.empty((n, n_axes), dtype=np.int8)
+    solve_log = np.empty((n, n_axes))
+    active_log = np.empty((n, n_axes), dtype=np.int32)
+    slack_log = np.empty((n, n_axes))
+    report_every = max(1, n // PROGRESS_REPORTS)
+
+    start = wall_clock.perf_counter()
+    plant.reset(initial_state(plant, scenario))
+    autopilot.reset()
+    state = plant.state
+    for k in range(n):
+        measured = plant.measure()
+        commands, results = autopilot.step(measured, Setpoints(*setpoint_rows[k]))
+        state_log[k] = _state_values(state)
+        measured_log[k] = _state_values(measured)
+        command_log[k] = _command_values(commands)
+        for j, axis in enumerate(AXES):
+            result = results[axis]
+            status_log[k, j] = result.status.value
+            solve_log[k, j] = result.solve_time
+            active_log[k, j] = result.active_constraints
+            slack_log[k, j] = result.slack
+        state = plant.step(commands, period)
+        if progress is not None and ((k + 1) % report_every == 0 or k + 1 == n):
+            progress(k + 1, n)
+    wall_time = wall_clock.perf_counter() - start
+    return Trajectory(
+        scenario=scenario, plant_name=plant_name, control_period=period, plant_dt=plant.dt,
+        time=times, state=state_log, measured=measured_log, setpoints=setpoints,
+        commands=command_log, status=status_log, solve_time=solve_log,
+        active_constraints=active_log, slack=slack_log, final_state=state.to_array(),
+        wall_time=wall_time)
