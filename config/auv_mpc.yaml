@@ -32,6 +32,9 @@ plant_simulator:
       linear_velocity_std: 0.0   # m/s
       angular_velocity_std: 0.0  # rad/s
     hydrodynamic_scale: 1.0      # multiplies every hydrodynamic coefficient (robustness studies)
+    net_buoyancy: 0.0            # N, buoyancy - weight of remus100 (weight 299 N); 0.0 = neutral
+                                 # trim; Prestero's REMUS is +7.0 N (306 N), which needs
+                                 # about -8.7 deg of stern plane to fly level at 1.54 m/s
 
 speed_controller:
   ros__parameters:

@@ -17,11 +17,12 @@ Build a vehicle plant from the ``plant_simulator`` parameters of ``config/auv_mp
 
 ``plant`` selects the class from :data:`PLANTS`; the other keys
 (``integration_step``, ``seed``, ``actuators.*``, ``current.*``, ``noise.*``,
-``hydrodynamic_scale``) configure it.  The linear plant also needs the speed
+``hydrodynamic_scale``, ``net_buoyancy``) configure it.  The linear plant also needs the speed
 model of the speed controller (``model.*`` of node ``speed_controller``), so that
 the paper's plant and the controller's model are the same numbers.
 """
 
+from dataclasses import replace
 import math
 from typing import Any, Dict, Mapping, Optional
 
@@ -29,7 +30,7 @@ from .actuators import ActuatorLimits
 from .linear_plant import LinearPlant
 from .models import speed_model
 from .plant_base import NoiseStd, SensorNoise
-from .remus100 import OceanCurrent, Remus100Plant
+from .remus100 import OceanCurrent, Remus100Parameters, Remus100Plant
 from .vehicle import Plant, VehicleState
 
 Params = Mapping[str, Any]
@@ -54,7 +55,10 @@ def _remus100(params: Params, speed_params: Params) -> Remus100Plant:
     current = OceanCurrent(speed=float(params.get('current.speed', 0.0)),
                            direction=float(params.get('current.direction', 0.0)),
                            vertical=float(params.get('current.vertical', 0.0)))
-    return Remus100Plant(dt=float(params.get('integration_step', 0.01)),
+    defaults = Remus100Parameters()
+    parameters = replace(
+        defaults, buoyancy=defaults.weight + float(params.get('net_buoyancy', 0.0)))
+    return Remus100Plant(dt=float(params.get('integration_step', 0.01)), parameters=parameters,
                          limits=ActuatorLimits.from_params(params), current=current,
                          noise=_noise(params),
                          hydrodynamic_scale=float(params.get('hydrodynamic_scale', 1.0)))

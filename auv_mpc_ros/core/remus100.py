@@ -77,7 +77,8 @@ class Remus100Parameters:
 
     mass: float = _vehicle(30.48, 'kg')
     weight: float = _vehicle(299.0, 'N')
-    buoyancy: float = _vehicle(306.0, 'N', 'Prestero 2001: about 1.5 lb (7 N) positive')
+    buoyancy: float = _vehicle(
+        299.0, 'N', 'neutral trim; Prestero 2001 gives 306 N (7 N positive), see net_buoyancy')
     x_g: float = _vehicle(0.0, 'm')
     y_g: float = _vehicle(0.0, 'm')
     z_g: float = _vehicle(0.0196, 'm', 'Prestero 2001: centre of gravity below the CB')
@@ -295,7 +296,7 @@ def derivative(x, commands, coefficients, mass_inverse, limits, current, out):
     f_x -= net * s_theta
     f_y += net * c_theta * s_phi
     f_z += net * c_theta * c_phi
-    m_x += -y_g * weight * c_theta * c_phi + z_g * weight * c_theta * s_phi
+    m_x += y_g * weight * c_theta * c_phi - z_g * weight * c_theta * s_phi
     m_y -= z_g * weight * s_theta + x_g * weight * c_theta * c_phi
     m_z += x_g * weight * c_theta * s_phi + y_g * weight * s_theta
     for i in range(6):
