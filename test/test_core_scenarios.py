@@ -111,7 +111,6 @@ def test_scenario_validation():
     base = {'duration': 10.0, 'initial': {'speed': 1.0, 'heading': 0.0, 'depth': 0.0}}
     scenario = scenario_from_dict('x', base)
     assert scenario.schedule.at(3.0) == Setpoints(1.0, 0.0, 0.0)
-    assert scenario.initial_state().u == 1.0
     for change, message in [({'duration': -1.0}, 'duration'),
                             ({'initial': {'speed': 1.0}}, 'initial needs'),
                             ({'setpoints': {'pitch': 0.1}}, 'unknown keys'),

@@ -46,8 +46,9 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 import numpy as np
 
 from .autopilot import AXES, AXIS_SPECS, node_name, SETPOINT_FIELDS
+from .controller import StepStatus
 from .frames import wrap_angle
-from .scenarios import AxisSchedule
+from .scenarios import AxisSchedule, Scenario
 from .simulation import Trajectory
 
 #: Slack (input or state units) before a limit counts as violated.
@@ -360,3 +361,41 @@ def metrics_markdown(metrics: Mapping[str, AxisMetrics]) -> str:
     lines = ['| ' + ' | '.join(row) + ' |' for row in rows]
     lines.insert(1, '|' + '---|' * len(_TABLE_COLUMNS))
     return '\n'.join(lines)
+
+
+def exercised_axes(scenario: Scenario) -> Tuple[str, ...]:
+    """Return the axes whose set point moves in ``scenario`` (a step, or a sinusoid)."""
+    moving = []
+    for axis in AXES:
+        name = SETPOINT_FIELDS[axis]
+        schedule = scenario.schedule.axis(name)
+        if not schedule.is_step_sequence or last_step(
+                schedule, getattr(scenario.initial, name), scenario.duration) is not None:
+            moving.append(axis)
+    return tuple(moving)
+
+
+def run_report(trajectory: Trajectory, metrics: Mapping[str, AxisMetrics]) -> Dict[str, Any]:
+    """
+    Summarise a run for JSON: scenario, plant, timing, controller status, metrics.
+
+    ``controller`` counts per axis the control instants solved with active
+    constraints and with the fallback law, and the largest solve time (s).
+    """
+    controller = {
+        axis: {'constrained': int(np.count_nonzero(
+                   trajectory.status[:, j] == StepStatus.CONSTRAINED.value)),
+               'fallback': int(np.count_nonzero(
+                   trajectory.status[:, j] == StepStatus.FALLBACK.value)),
+               'max_solve_time': float(np.max(trajectory.solve_time[:, j]))}
+        for j, axis in enumerate(AXES)}
+    scenario = trajectory.scenario
+    return {
+        'scenario': scenario.name, 'description': scenario.description,
+        'plant': trajectory.plant_name, 'duration': trajectory.duration,
+        'control_period': trajectory.control_period, 'plant_dt': trajectory.plant_dt,
+        'wall_time': trajectory.wall_time, 'real_time_factor': trajectory.real_time_factor,
+        'exercised_axes': list(exercised_axes(scenario)),
+        'controller': controller,
+        'metrics': {axis: m.to_dict() for axis, m in metrics.items()},
+    }

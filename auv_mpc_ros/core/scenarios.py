@@ -35,7 +35,7 @@ import numpy as np
 import yaml
 
 from .config import default_params_file
-from .vehicle import Setpoints, VehicleState
+from .vehicle import Setpoints
 
 SCENARIOS_FILE_NAME = 'scenarios.yaml'
 
@@ -156,7 +156,7 @@ class Scenario:
     A closed-loop run: schedule, duration (s) and initial condition.
 
     ``initial`` holds the vehicle's initial surge speed (m/s), compass heading
-    (rad) and depth (m); see :meth:`initial_state`.
+    (rad) and depth (m); the simulator starts the vehicle level and in trim there.
     """
 
     name: str
@@ -170,11 +170,6 @@ class Scenario:
         if not (math.isfinite(self.duration) and self.duration > 0.0):
             raise ValueError(f'scenario {self.name!r}: duration must be a positive number of '
                              f'seconds, got {self.duration}')
-
-    def initial_state(self) -> VehicleState:
-        """Return the initial vehicle state: initial speed, heading and depth, all else zero."""
-        return VehicleState(down=self.initial.depth, yaw=self.initial.heading,
-                            u=self.initial.speed)
 
 
 def default_scenarios_file() -> Path:

@@ -24,12 +24,14 @@ from dataclasses import dataclass, field
 import math
 from operator import attrgetter
 import time as wall_clock
-from typing import Callable, Optional
+from typing import Any, Callable, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
 from .autopilot import Autopilot, AXES, COMMAND_FIELDS, SETPOINT_FIELDS
-from .scenarios import Scenario, SETPOINT_STATE_FIELDS
+from .config import load_params
+from .plants import initial_state as trimmed_state, make_plant
+from .scenarios import load_scenario, Scenario, SETPOINT_NAMES, SETPOINT_STATE_FIELDS
 from .vehicle import Plant, Setpoints, STATE_FIELDS, VehicleState
 
 #: Relative tolerance for a duration to be a whole number of control periods.
@@ -139,17 +141,11 @@ def initial_state(plant: Plant, scenario: Scenario) -> VehicleState:
     """
     Return the state :func:`simulate` resets ``plant`` to.
 
-    The scenario's initial speed, heading and depth, all else zero except the
-    thrust, which is the plant's ``trim_thrust(speed)`` (N) when the plant has
-    one, so that the vehicle starts in trim.
+    The scenario's initial speed, heading and depth, level, fins at zero and the
+    plant's trim thrust for that speed (see :func:`auv_mpc_ros.core.plants.initial_state`).
     """
-    state = scenario.initial_state()
-    trim = getattr(plant, 'trim_thrust', None)
-    if trim is None:
-        return state
-    values = state.to_array()
-    values[STATE_FIELDS.index('thrust')] = trim(scenario.initial.speed)
-    return VehicleState.from_array(values)
+    return trimmed_state({f'initial.{name}': getattr(scenario.initial, name)
+                          for name in SETPOINT_NAMES}, plant)
 
 
 def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
@@ -225,3 +221,44 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
         commands=command_log, status=status_log, solve_time=solve_log,
         active_constraints=active_log, slack=slack_log, final_state=state.to_array(),
         wall_time=wall_time)
+
+
+def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optional[str] = None,
+                      seed: Optional[int] = None) -> Tuple[Plant, Autopilot, str]:
+    """
+    Build the plant and the autopilot of a params file.
+
+    :param params: :func:`~auv_mpc_ros.core.config.load_params` output.
+    :param plant_name: ``linear`` or ``remus100`` instead of ``plant_simulator.plant``.
+    :param seed: sensor-noise seed instead of ``plant_simulator.seed``.
+    :return: (plant, autopilot, plant name).
+    """
+    plant_params = dict(params['plant_simulator'])
+    if plant_name is not None:
+        plant_params['plant'] = plant_name
+    if seed is not None:
+        plant_params['seed'] = seed
+    plant = make_plant(plant_params, params.get('speed_controller'))
+    return plant, Autopilot.from_params(params), plant_params['plant']
+
+
+def run_scenario(scenario: Union[str, Scenario], plant_name: Optional[str] = None,
+                 params: Optional[Mapping[str, Mapping[str, Any]]] = None,
+                 duration: Optional[float] = None, seed: Optional[int] = None,
+                 progress: Optional[Callable[[int, int], None]] = None) -> Trajectory:
+    """
+    Simulate a scenario (by name, with the plant's overrides, or given) on a fresh closed loop.
+
+    :param scenario: a name from ``config/scenarios.yaml`` or a :class:`Scenario`.
+    :param plant_name: ``linear`` or ``remus100``; default ``plant_simulator.plant``.
+    :param params: params-file contents; default :func:`load_params` of the shipped file.
+    :param duration: run length (s) instead of the scenario's.
+    :param seed: sensor-noise seed instead of ``plant_simulator.seed``.
+    :param progress: passed to :func:`simulate`.
+    """
+    params = load_params() if params is None else params
+    plant, autopilot, plant_name = build_closed_loop(params, plant_name, seed)
+    if isinstance(scenario, str):
+        scenario = load_scenario(scenario, plant_name)
+    return simulate(plant, autopilot, scenario, duration=duration, plant_name=plant_name,
+                    progress=progress)
