@@ -427,7 +427,7 @@ _SUBSYSTEMS = {
 
 
 def linearise(plant: Remus100Plant, speed: float = NOMINAL_SPEED,
-              relative_step: float = 1e-6) -> Dict[str, LinearModel]:
+              relative_step: float = 1e-7) -> Dict[str, LinearModel]:
     """
     Linearise ``plant`` about straight-and-level flight at ``speed`` by central differences.
 
