@@ -166,5 +166,6 @@ def test_tables_list_every_axis():
     markdown = metrics_markdown(metrics)
     for axis in metrics:
         assert axis in text and f'| {axis} |' in markdown
+    assert '| max \\|e\\| |' in markdown
     assert len(text.splitlines()) == 5
     assert f'{math.log(50.0) * TAU:.4g}' in text

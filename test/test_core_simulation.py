@@ -225,3 +225,63 @@ def test_linear_survey_settles_every_leg():
     assert metrics['steering'].step_time == 120.0 and metrics['steering'].settling_time <= 8.0
     assert metrics['speed'].step_time == 180.0 and metrics['speed'].settling_time <= 8.0
     assert_within_limits(metrics)
+
+
+# The same scenarios on the nonlinear 6-DOF plant.  The MPCs' models are the paper's, not this
+# plant's, so the bounds are looser than on the linear plant; bench/bench_closed_loop.py checks
+# the issue's performance targets and reports where they are missed.
+
+
+def assert_held(metrics, axis, tolerance):
+    assert metrics[axis].max_abs_error <= tolerance, metrics[axis]
+
+
+def test_remus100_depth_step():
+    trajectory, metrics = metrics_of('paper-depth', 'remus100')
+    depth = metrics['depth']
+    assert depth.settling_time is not None and depth.settling_time <= 1.25 * DEPTH_BOUND
+    assert depth.overshoot <= 1.0 and abs(depth.steady_state_error) <= 0.5
+    assert depth.state_peak <= math.radians(25.0)
+    assert np.max(np.abs(trajectory.field('stern_plane'))) <= 0.237 + 1e-9
+    assert_within_limits(metrics)
+    assert_held(metrics, 'speed', 0.1)
+    assert np.max(np.abs(trajectory.field('yaw'))) <= 1e-6
+
+
+def test_remus100_heading_step():
+    _, metrics = metrics_of('paper-heading-step', 'remus100')
+    heading = metrics['steering']
+    assert heading.rise_time <= 4.0 and heading.settling_time <= 10.0
+    assert heading.overshoot_percent <= 20.0 and abs(heading.steady_state_error) <= 0.01
+    assert_within_limits(metrics)
+    assert_held(metrics, 'depth', 1.0)
+    assert_held(metrics, 'speed', 0.15)
+
+
+def test_remus100_heading_sine():
+    trajectory, metrics = metrics_of('paper-heading-sine', 'remus100')
+    assert metrics['steering'].max_abs_error <= 0.15
+    last_period = trajectory.time >= trajectory.duration - 40.0
+    assert np.ptp(trajectory.output('steering')[last_period]) == pytest.approx(1.0, abs=0.1)
+    assert_within_limits(metrics)
+    assert_held(metrics, 'depth', 1.0)
+
+
+def test_remus100_speed_step():
+    _, metrics = metrics_of('paper-speed', 'remus100')
+    speed = metrics['speed']
+    assert speed.rise_time <= 8.0 and speed.settling_time <= 12.0
+    assert speed.overshoot_percent <= 5.0 and abs(speed.steady_state_error) <= 0.01
+    assert_within_limits(metrics)
+    assert_held(metrics, 'depth', 0.1)
+
+
+def test_remus100_survey():
+    trajectory, metrics = metrics_of('survey', 'remus100')
+    depth = trajectory.output('depth')
+    assert np.max(np.abs(depth[trajectory.time >= 90.0] - 30.0)) <= 1.0
+    heading_error = wrap_angle(trajectory.setpoint('steering') - trajectory.output('steering'))
+    assert np.max(np.abs(heading_error[trajectory.time >= 135.0])) <= 0.1
+    speed = metrics['speed']
+    assert speed.step_time == 180.0 and abs(speed.steady_state_error) <= 0.02
+    assert_within_limits(metrics)

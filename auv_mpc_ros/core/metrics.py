@@ -322,10 +322,9 @@ def _cell(value: Optional[float], digits: int = 3) -> str:
     return '-' if value is None else f'{value:.{digits}g}'
 
 
-#: Table columns: header and how to render an AxisMetrics.
+#: Table columns after the row label: header and how to render an AxisMetrics.
 _TABLE_COLUMNS = (
-    ('axis', lambda m: m.axis),
-    ('unit y/u', lambda m: '/'.join(AXIS_UNITS[m.axis])),
+    ('unit y [u]', lambda m: '{} [{}]'.format(*AXIS_UNITS[m.axis])),
     ('step', lambda m: _cell(m.step_size)),
     ('rise s', lambda m: _cell(m.rise_time)),
     ('settle 2% s', lambda m: _cell(m.settling_time, 4)),
@@ -341,25 +340,30 @@ _TABLE_COLUMNS = (
 )
 
 
-def _table_rows(metrics: Mapping[str, AxisMetrics]) -> list:
-    rows = [[header for header, _ in _TABLE_COLUMNS]]
-    return rows + [[render(m) for _, render in _TABLE_COLUMNS] for m in metrics.values()]
+def _table_rows(metrics: Mapping[str, AxisMetrics], label: str) -> list:
+    rows = [[label] + [header for header, _ in _TABLE_COLUMNS]]
+    return rows + [[key] + [render(m) for _, render in _TABLE_COLUMNS]
+                   for key, m in metrics.items()]
 
 
-def metrics_table(metrics: Mapping[str, AxisMetrics]) -> str:
-    """Plain-text table of per-axis metrics (one row per axis)."""
-    rows = _table_rows(metrics)
-    widths = [max(len(row[i]) for row in rows) for i in range(len(_TABLE_COLUMNS))]
+def metrics_table(metrics: Mapping[str, AxisMetrics], label: str = 'axis') -> str:
+    """
+    Format per-axis metrics as a plain-text table.
+
+    :param metrics: one row per entry, the key in the first column (headed ``label``).
+    """
+    rows = _table_rows(metrics, label)
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     lines = ['  '.join(cell.rjust(width) for cell, width in zip(row, widths)) for row in rows]
     lines.insert(1, '  '.join('-' * width for width in widths))
     return '\n'.join(lines)
 
 
-def metrics_markdown(metrics: Mapping[str, AxisMetrics]) -> str:
+def metrics_markdown(metrics: Mapping[str, AxisMetrics], label: str = 'axis') -> str:
     """Format the table of :func:`metrics_table` in Markdown."""
-    rows = _table_rows(metrics)
-    lines = ['| ' + ' | '.join(row) + ' |' for row in rows]
-    lines.insert(1, '|' + '---|' * len(_TABLE_COLUMNS))
+    rows = _table_rows(metrics, label)
+    lines = ['| ' + ' | '.join(cell.replace('|', '\\|') for cell in row) + ' |' for row in rows]
+    lines.insert(1, '|' + '---|' * len(rows[0]))
     return '\n'.join(lines)
 
 
