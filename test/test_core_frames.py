@@ -16,12 +16,11 @@
 
 import math
 
+from auv_mpc_ros.core import frames
 from hypothesis import given, strategies as st
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
-
-from auv_mpc_ros.core import frames
 
 angles = st.floats(-math.pi, math.pi, allow_nan=False)
 pitches = st.floats(-1.5, 1.5, allow_nan=False)

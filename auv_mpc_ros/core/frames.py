@@ -61,7 +61,7 @@ def swap_euler(roll, pitch, yaw) -> Triple:
 
 
 def quaternion_from_euler(roll, pitch, yaw) -> Tuple[float, float, float, float]:
-    """Unit quaternion (x, y, z, w) of the ZYX rotation Rz(yaw) Ry(pitch) Rx(roll) (rad)."""
+    """Return the unit quaternion (x, y, z, w) of Rz(yaw) Ry(pitch) Rx(roll) (rad)."""
     cr, sr = np.cos(0.5 * roll), np.sin(0.5 * roll)
     cp, sp = np.cos(0.5 * pitch), np.sin(0.5 * pitch)
     cy, sy = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
@@ -86,4 +86,3 @@ def euler_from_quaternion(x, y, z, w) -> Triple:
     pitch = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
     yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return wrap_angle(roll), pitch, wrap_angle(yaw)
-

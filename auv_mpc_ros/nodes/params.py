@@ -1,0 +1,270 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Parameter table of the ROS nodes: descriptions, ranges and read-only flags.
+
+The numbers themselves live in ``config/auv_mpc.yaml`` (read through
+:mod:`auv_mpc_ros.core.config`); this table only says what each parameter
+means, which values rclpy may accept and whether a change needs a restart.
+The few parameters of the ROS layer itself (``lockstep`` and friends) are not
+in the params file; their defaults are in :data:`ROS_LAYER_DEFAULTS`.
+"""
+
+from dataclasses import dataclass
+import math
+import sys
+from typing import Any, Callable, Dict, Mapping, Optional
+
+from auv_mpc_ros.core.autopilot import AXES, node_name
+from auv_mpc_ros.core.config import load_params
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+import rclpy
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+PLANT_NODE = 'plant_simulator'
+_TYPES = {bool: Parameter.Type.BOOL, int: Parameter.Type.INTEGER,
+          float: Parameter.Type.DOUBLE, str: Parameter.Type.STRING,
+          list: Parameter.Type.STRING_ARRAY}
+_ANGLE = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """
+    What a parameter means and which values it may take.
+
+    :param kind: Python type of the value (float, int, str, bool or list of str).
+    :param description: meaning and unit, shown by ``ros2 param describe``.
+    :param low: lowest accepted value (numbers only; None = unbounded).
+    :param high: highest accepted value (numbers only).
+    :param read_only: True when a change needs a restart of the node.
+    """
+
+    kind: type
+    description: str
+    low: Optional[float] = None
+    high: Optional[float] = None
+    read_only: bool = False
+
+    def descriptor(self, name: str) -> ParameterDescriptor:
+        """Return the rclpy descriptor of parameter ``name``."""
+        descriptor = ParameterDescriptor(name=name, type=_TYPES[self.kind].value,
+                                         description=self.description,
+                                         read_only=self.read_only)
+        if self.kind is float and self.low is not None:
+            descriptor.floating_point_range = [
+                FloatingPointRange(from_value=float(self.low), to_value=float(self.high),
+                                   step=0.0)]
+        elif self.kind is int and self.low is not None:
+            descriptor.integer_range = [
+                IntegerRange(from_value=int(self.low), to_value=int(self.high), step=1)]
+        return descriptor
+
+
+def _ro(kind: type, description: str, low=None, high=None) -> ParamSpec:
+    return ParamSpec(kind, description, low, high, read_only=True)
+
+
+_LOCKSTEP = 'sim-time lockstep: step on each control instant published by the plant ' \
+    '(controllers step on odometry arrival instead of their timer)'
+
+PLANT_SPECS: Dict[str, ParamSpec] = {
+    'plant': _ro(str, 'plant model: linear (the paper decoupled models) or remus100 (6-DOF)'),
+    'integration_step': _ro(float, 'fixed integration step (s)', 1e-4, 0.2),
+    'publish_rate': _ro(float, 'odometry rate in real-time mode (Hz)', 0.1, 1000.0),
+    'seed': _ro(int, 'sensor-noise generator seed', 0, 2 ** 31 - 1),
+    'initial.depth': _ro(float, 'initial depth (m, positive down)', 0.0, 1000.0),
+    'initial.heading': _ro(float, 'initial compass heading (rad, clockwise from north)',
+                           -_ANGLE, _ANGLE),
+    'initial.speed': _ro(float, 'initial surge speed (m/s)', 0.0, 5.0),
+    'actuators.fin_max': _ro(float, 'fin deflection limit (rad)', 0.0, 1.0),
+    'actuators.fin_rate_max': _ro(float, 'fin slew-rate limit (rad/s)', 0.0, 100.0),
+    'actuators.fin_time_constant': _ro(float, 'fin first-order lag (s)', 0.0, 10.0),
+    'actuators.thrust_min': _ro(float, 'lowest propeller thrust (N)', -100.0, 100.0),
+    'actuators.thrust_max': _ro(float, 'highest propeller thrust (N)', -100.0, 100.0),
+    'actuators.thrust_time_constant': _ro(float, 'thrust first-order lag (s)', 0.0, 10.0),
+    'current.speed': _ro(float, 'horizontal ocean current (m/s)', 0.0, 5.0),
+    'current.direction': _ro(float, 'direction the current flows towards (rad, clockwise '
+                             'from north)', -_ANGLE, _ANGLE),
+    'current.vertical': _ro(float, 'vertical current (m/s, positive down)', -5.0, 5.0),
+    'noise.position_std': _ro(float, 'position noise std (m)', 0.0, 100.0),
+    'noise.angle_std': _ro(float, 'Euler angle noise std (rad)', 0.0, 1.0),
+    'noise.linear_velocity_std': _ro(float, 'body velocity noise std (m/s)', 0.0, 10.0),
+    'noise.angular_velocity_std': _ro(float, 'body rate noise std (rad/s)', 0.0, 10.0),
+    'hydrodynamic_scale': _ro(float, 'factor on every hydrodynamic coefficient', 0.1, 10.0),
+    'lockstep': _ro(bool, _LOCKSTEP + '; the plant publishes /clock'),
+    'control_period': _ro(float, 'lockstep: simulated time between control instants (s); '
+                          "must equal the controllers' control_period", 0.01, 10.0),
+    'lockstep_timeout': _ro(float, 'lockstep: wall time to wait for the commands of an '
+                            'instant before advancing without them (s)', 0.01, 3600.0),
+    'lockstep_axes': _ro(list, 'lockstep: axes whose command the plant waits for at each '
+                         'instant (speed, steering, depth)'),
+}
+
+_CONTROLLER_SPECS: Dict[str, ParamSpec] = {
+    'control_period': _ro(float, 'MPC sample time Ts and timer period (s)', 0.01, 10.0),
+    'mpc.laguerre_pole': _ro(float, 'discrete Laguerre pole a, 0 <= a < 1', 0.0, 0.99),
+    'mpc.laguerre_terms': _ro(int, 'number N of Laguerre terms', 1, 50),
+    'mpc.prediction_horizon': _ro(int, 'prediction horizon Np (samples)', 1, 1000),
+    'mpc.output_weight': ParamSpec(float, 'weight Q on the tracking error', 1e-9, 1e9),
+    'mpc.input_rate_weight': ParamSpec(float, 'weight R_L on the input moves', 1e-9, 1e9),
+    'continuous.laguerre_pole': _ro(float, 'continuous Laguerre pole p (1/s), design report',
+                                    1e-3, 100.0),
+    'continuous.prediction_time': _ro(float, 'continuous prediction time Tp (s), design '
+                                      'report', 0.1, 1000.0),
+    'lockstep': _ro(bool, _LOCKSTEP),
+}
+_SPEED_LIMITS = {
+    'limits.input_min': ParamSpec(float, 'lowest thrust command (N)', -100.0, 100.0),
+    'limits.input_max': ParamSpec(float, 'highest thrust command (N)', -100.0, 100.0),
+    'limits.input_rate_max': ParamSpec(float, 'largest thrust change per period (N)',
+                                       1e-6, 100.0),
+}
+_FIN_LIMITS = {
+    'limits.input_min': ParamSpec(float, 'lowest fin command (rad)', -1.0, 1.0),
+    'limits.input_max': ParamSpec(float, 'highest fin command (rad)', -1.0, 1.0),
+    'limits.input_rate_max': ParamSpec(float, 'largest fin change per period (rad)',
+                                       1e-6, 1.0),
+}
+_AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
+    'speed': {
+        'model.mass': _ro(float, "surge mass m - X_u' (kg)", 0.1, 1e4),
+        'model.damping': _ro(float, 'linear surge damping R (kg/s)', 0.0, 1e4),
+        'model.thrust_deduction': _ro(float, 'thrust deduction t_p', 0.0, 0.99),
+        **_SPEED_LIMITS,
+        'setpoint.min': ParamSpec(float, 'lowest accepted speed set point (m/s)', 0.0, 5.0),
+        'setpoint.max': ParamSpec(float, 'highest accepted speed set point (m/s)', 0.0, 5.0),
+    },
+    'steering': dict(_FIN_LIMITS),
+    'depth': {
+        **_FIN_LIMITS,
+        'limits.pitch_max': ParamSpec(float, 'pitch limit over the horizon (rad)', 0.01, 1.5),
+        'limits.depth_min': ParamSpec(float, 'shallowest depth over the horizon (m)',
+                                      0.0, 1000.0),
+        'limits.depth_min_penalty': ParamSpec(float, 'slack weight of the depth_min limit',
+                                              1e-6, 1e12),
+        'setpoint.min': ParamSpec(float, 'shallowest accepted depth set point (m)', 0.0, 1e3),
+        'setpoint.max': ParamSpec(float, 'deepest accepted depth set point (m)', 0.0, 1e3),
+    },
+}
+
+
+def _ros_layer_defaults() -> Dict[str, Dict[str, Any]]:
+    # The plant's lockstep period is the controllers' one: take it from the params file.
+    period = load_params()[node_name(AXES[0])]['control_period']
+    controller = {'lockstep': False}
+    return {PLANT_NODE: {'lockstep': False, 'control_period': period,
+                         'lockstep_timeout': 10.0, 'lockstep_axes': list(AXES)},
+            **{node_name(axis): controller for axis in AXES}}
+
+
+#: Defaults of the ROS-layer parameters, which the params file does not hold.
+ROS_LAYER_DEFAULTS = _ros_layer_defaults()
+
+
+def node_specs(node: str) -> Dict[str, ParamSpec]:
+    """Return the parameter table of ``node`` (plant_simulator or <axis>_controller)."""
+    if node == PLANT_NODE:
+        return PLANT_SPECS
+    for axis in AXES:
+        if node == node_name(axis):
+            return {**_CONTROLLER_SPECS, **_AXIS_SPECS[axis]}
+    raise ValueError(f'no parameter table for node {node!r}')
+
+
+class ParameterError(ValueError):
+    """A parameter value that a node cannot start with; the message names the parameter."""
+
+
+def declare_parameters(node: Node, table_name: str) -> Dict[str, Any]:
+    """
+    Declare every parameter of ``table_name`` on ``node`` and return the values.
+
+    Defaults come from the installed params file (then :data:`ROS_LAYER_DEFAULTS`);
+    overrides (``--params-file``, ``-p``, ``parameter_overrides``) are checked
+    by rclpy against the descriptors.  Raises :class:`ParameterError` naming
+    the parameter when a value is out of range or of the wrong type.
+    """
+    defaults = {**ROS_LAYER_DEFAULTS[table_name], **load_params()[table_name]}
+    values = {}
+    for name, spec in node_specs(table_name).items():
+        if name not in defaults:
+            raise ParameterError(f'parameter {name!r} of {table_name} has no default in the '
+                                 'params file')
+        try:
+            values[name] = node.declare_parameter(
+                name, defaults[name], spec.descriptor(name)).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as error:
+            raise ParameterError(f'parameter {name!r}: {error}') from None
+    return values
+
+
+def watch_parameters(node: Node, values: Dict[str, Any],
+                     check: Callable[[Mapping[str, Any]], None],
+                     apply: Callable[[Dict[str, Any]], None]) -> None:
+    """
+    Validate live parameter changes with ``check`` and hand accepted ones to ``apply``.
+
+    ``check(candidate)`` gets the full parameter set with the changes merged
+    in and raises ValueError to refuse them (the text becomes the reason shown
+    by ``ros2 param set``); after a successful set, ``apply(values)`` gets the
+    updated set.  ``values`` is updated in place.  Parameters not in ``values``
+    (``use_sim_time`` and the like) pass through.
+    """
+    def on_set(parameters) -> SetParametersResult:
+        candidate = dict(values)
+        candidate.update({p.name: p.value for p in parameters if p.name in values})
+        try:
+            check(candidate)
+        except ValueError as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
+
+    def post_set(parameters) -> None:
+        changed = {p.name: p.value for p in parameters if p.name in values}
+        if changed:
+            values.update(changed)
+            apply(dict(values))
+
+    node.add_on_set_parameters_callback(on_set)
+    node.add_post_set_parameters_callback(post_set)
+
+
+def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
+    """
+    Spin the node ``factory()`` builds until Ctrl-C or shutdown; the exit code.
+
+    The Jazzy pattern (``rclpy.init``, spin, destroy, ``try_shutdown``), plus
+    one line on stderr and exit code 1 when a parameter is invalid.
+    """
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = factory()
+        rclpy.spin(node)
+    except ParameterError as error:
+        print(f'{name}: {error}', file=sys.stderr)
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

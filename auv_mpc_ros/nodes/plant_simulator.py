@@ -1,0 +1,236 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The plant-simulator node: a core plant behind the odom / actuators / cmd topics.
+
+Real-time mode integrates on a steady-clock timer at ``publish_rate`` and
+publishes the measured state each tick.  Lockstep mode (``lockstep: true``)
+is simulated time, driven by this node, with the call sequence of the headless
+:func:`~auv_mpc_ros.core.simulation.simulate`: at each control instant
+t_k = k Ts it runs the instant hooks (the launcher publishes scheduled set
+points there), measures the plant once, publishes ``/clock`` t_k, ``odom`` and
+``actuators`` stamped t_k, then waits until every axis of ``lockstep_axes``
+has sent its command and integrates Ts with them.  While it waits, a
+steady-clock watchdog re-publishes the instant (controllers ignore repeated
+stamps) and, after ``lockstep_timeout``, advances with the held commands.
+"""
+
+from dataclasses import replace
+import functools
+import math
+import sys
+import time
+from typing import Callable, List, Mapping, Optional
+
+from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, node_name
+from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.plants import initial_state, make_plant
+from auv_mpc_ros.core.vehicle import Commands
+from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, PLANT_NODE, run_node
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMessage
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+_NANOSECONDS = 1_000_000_000
+_WARN_PERIOD = 5.0  # s between repeated warnings
+
+
+def check_plant_params(params: Mapping, speed_params: Optional[Mapping] = None):
+    """
+    Build the plant ``params`` describe and check the step and lockstep settings.
+
+    :param params: the plant_simulator parameters.
+    :param speed_params: the speed_controller parameters (speed model of the linear plant).
+    Returns the plant; raises ValueError naming the offending parameter.
+    """
+    plant = make_plant(params, speed_params)
+    for name, duration in (('publish_rate', 1.0 / params['publish_rate']),
+                           ('control_period', params['control_period'])):
+        try:
+            plant.steps_in(duration)
+        except ValueError as error:
+            raise ValueError(f'parameter {name!r}: {error}') from None
+    unknown = sorted(set(params['lockstep_axes']) - set(AXES))
+    if unknown:
+        raise ValueError(f"parameter 'lockstep_axes': unknown axes {unknown}; "
+                         f'choose from {list(AXES)}')
+    return plant
+
+
+class PlantSimulator(Node):
+    """
+    Simulated vehicle: subscribes to cmd/*, publishes odom and actuators (and /clock).
+
+    :param namespace: node namespace (``/auv`` by default).
+    :param speed_params: speed_controller parameters for the linear plant's speed model
+        (default: those of the installed params file).
+    :param kwargs: passed to :class:`rclpy.node.Node` (``context``,
+        ``cli_args``, ``parameter_overrides``, ...).
+    """
+
+    def __init__(self, namespace: str = qos.NAMESPACE, speed_params: Optional[Mapping] = None,
+                 **kwargs):
+        """Declare the parameters, build the plant and start the timer."""
+        super().__init__(PLANT_NODE, namespace=namespace, **kwargs)
+        self.params = declare_parameters(self, PLANT_NODE)
+        try:
+            self.plant = check_plant_params(
+                self.params, load_params()[node_name('speed')] if speed_params is None
+                else speed_params)
+        except ValueError as error:
+            raise ParameterError(str(error)) from None
+        self.lockstep = self.params['lockstep']
+        self.control_period = self.params['control_period']
+        self.plant.reset(initial_state(self.params, self.plant))
+        state = self.plant.state
+        #: Commands held by the actuators: the initial actuator positions until a command comes.
+        self.commands = Commands(thrust=state.thrust, rudder=state.rudder,
+                                 stern_plane=state.stern_plane)
+        self.rejected_commands = 0
+        self.instant = 0
+        self._hooks: List[Callable[[float], None]] = []
+        self._variances = {'position_variance': self.params['noise.position_std'] ** 2,
+                           'angle_variance': self.params['noise.angle_std'] ** 2,
+                           'linear_variance': self.params['noise.linear_velocity_std'] ** 2,
+                           'angular_variance': self.params['noise.angular_velocity_std'] ** 2}
+        self._odom_publisher = self.create_publisher(
+            Odometry, qos.ODOM_TOPIC, qos.STATE_QOS)
+        self._actuator_publisher = self.create_publisher(
+            JointState, qos.ACTUATORS_TOPIC, qos.STATE_QOS)
+        self._clock_publisher = self.create_publisher(
+            ClockMessage, qos.CLOCK_TOPIC, qos.CLOCK_QOS) if self.lockstep else None
+        for axis in AXES:
+            self.create_subscription(Float64, qos.COMMAND_TOPICS[axis],
+                                     functools.partial(self._on_command, axis), qos.COMMAND_QOS)
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._waiting = set()
+        self._instant_messages = ()
+        self._instant_started = self._last_sent = 0.0
+        self._stopped = False
+        self._resend_period = period = 1.0 / self.params['publish_rate']
+        self.create_timer(period, self._on_watchdog if self.lockstep else self.step,
+                          clock=self._steady)
+        self._timeout = self.params['lockstep_timeout']
+        self._started = False
+        self.get_logger().info(
+            f'{self.params["plant"]} plant, '
+            + (f'lockstep every {self.control_period} s of sim time'
+               if self.lockstep else f'real time at {self.params["publish_rate"]} Hz'))
+
+    @property
+    def time(self) -> float:
+        """Simulated seconds since the start."""
+        return self.plant.time
+
+    def add_instant_hook(self, hook: Callable[[float], None]) -> None:
+        """Call ``hook(t_k)`` at each lockstep instant before the state of t_k is published."""
+        self._hooks.append(hook)
+
+    def _publish(self, stamp, measured) -> None:
+        self._odom_publisher.publish(
+            conversions.state_to_odometry(measured, stamp, **self._variances))
+        self._actuator_publisher.publish(conversions.actuators_message(measured, stamp))
+
+    def step(self) -> None:
+        """Real-time tick: integrate one publish period with the held commands, publish."""
+        if self._stopped:
+            return
+        try:
+            self.plant.step(self.commands, 1.0 / self.params['publish_rate'])
+        except Exception as error:  # noqa: B902 - a diverged plant stops, the node lives on
+            self._stop(error)
+            return
+        self._publish(self.get_clock().now().to_msg(), self.plant.measure())
+
+    def _start_instant(self) -> None:
+        t = self.instant * self.control_period
+        for hook in self._hooks:
+            hook(t)
+        stamp = conversions.time_message(round(t * _NANOSECONDS))
+        measured = self.plant.measure()
+        self._instant_messages = (
+            ClockMessage(clock=stamp),
+            conversions.state_to_odometry(measured, stamp, **self._variances),
+            conversions.actuators_message(measured, stamp))
+        self._waiting = set(self.params['lockstep_axes'])
+        self._instant_started = time.monotonic()
+        self._send_instant()
+
+    def _send_instant(self) -> None:
+        clock, odom, actuators = self._instant_messages
+        self._clock_publisher.publish(clock)
+        self._odom_publisher.publish(odom)
+        self._actuator_publisher.publish(actuators)
+        self._last_sent = time.monotonic()
+
+    def _advance(self) -> None:
+        try:
+            self.plant.step(self.commands, self.control_period)
+        except Exception as error:  # noqa: B902 - a diverged plant stops, the node lives on
+            self._stop(error)
+            return
+        self.instant += 1
+        self._start_instant()
+
+    def _stop(self, error: Exception) -> None:
+        self._stopped = True
+        self._waiting = set()
+        self.get_logger().error(f'plant stopped at t = {self.plant.time:.3f} s: {error}')
+
+    def _on_watchdog(self) -> None:
+        if not self._started:
+            # The first instant waits for the first tick, after the hooks have been added.
+            self._started = True
+            self._start_instant()
+            return
+        if not self._waiting:
+            return
+        now = time.monotonic()
+        if now - self._instant_started > self._timeout:
+            self.get_logger().warn(
+                f'lockstep: no command from {sorted(self._waiting)} within '
+                f'{self._timeout} s at t = {self.plant.time:.3f} s; advancing with held commands',
+                throttle_duration_sec=_WARN_PERIOD)
+            self._waiting = set()
+            self._advance()
+        elif now - self._last_sent >= self._resend_period:
+            self._send_instant()
+
+    def _on_command(self, axis: str, message: Float64) -> None:
+        value = message.data
+        if math.isfinite(value):
+            self.commands = replace(self.commands, **{COMMAND_FIELDS[axis]: value})
+        else:
+            self.rejected_commands += 1
+            self.get_logger().warn(
+                f'ignored non-finite {qos.COMMAND_TOPICS[axis]} command {value}; actuator holds',
+                throttle_duration_sec=_WARN_PERIOD)
+        if axis in self._waiting:
+            self._waiting.discard(axis)
+            if not self._waiting:
+                self._advance()
+
+
+def main(args=None) -> int:
+    """Run the plant-simulator node until Ctrl-C."""
+    return run_node(PlantSimulator, PLANT_NODE, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

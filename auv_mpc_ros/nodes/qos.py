@@ -1,0 +1,58 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Topic names and QoS profiles of the AUV interface, one definition for every node.
+
+Names are relative (they resolve under the node namespace, ``/auv`` by
+default) except ``/clock`` and ``/diagnostics``, which are global by ROS
+convention.  Set points are latched: RELIABLE + TRANSIENT_LOCAL on both the
+publisher and the subscription (a volatile end on either side would silently
+drop the latched sample).
+"""
+
+from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, SETPOINT_FIELDS
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+
+#: Default namespace of every node.
+NAMESPACE = 'auv'
+ODOM_TOPIC = 'odom'
+ACTUATORS_TOPIC = 'actuators'
+CLOCK_TOPIC = '/clock'
+DIAGNOSTICS_TOPIC = '/diagnostics'
+#: Set-point topic per axis: setpoint/speed, setpoint/heading, setpoint/depth.
+SETPOINT_TOPICS = {axis: f'setpoint/{SETPOINT_FIELDS[axis]}' for axis in AXES}
+#: Command topic per axis: cmd/thrust, cmd/rudder, cmd/stern_plane.
+COMMAND_TOPICS = {axis: f'cmd/{COMMAND_FIELDS[axis]}' for axis in AXES}
+
+#: Odometry and actuator state: reliable, the last 10 samples.
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+#: Set points: latched (a late subscriber still gets the last one).
+SETPOINT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: Actuator commands: reliable, only the newest matters.
+COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
+#: /clock: reliable publisher, compatible with rclpy's best-effort TimeSource subscription.
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+#: /diagnostics, as diagnostic_updater publishes it.
+DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.VOLATILE)
