@@ -93,6 +93,11 @@ class SensorNoise:
         """Restart the noise sequence from the seed."""
         self._rng = np.random.default_rng(self._seed)
 
+    @property
+    def active(self) -> bool:
+        """Return True when some standard deviation is positive."""
+        return self._active
+
     def apply(self, values: np.ndarray) -> np.ndarray:
         """Return ``values`` (a state array) plus one draw of noise; no draw when all std are 0."""
         if not self._active:
@@ -118,6 +123,8 @@ class FixedStepPlant(ABC):
         self._noise = noise
         self._x = np.zeros(len(STATE_FIELDS))
         self._steps = 0
+        # The VehicleState of self._x, built on demand and dropped when _x changes.
+        self._state = None
 
     @property
     def time(self) -> float:
@@ -127,7 +134,9 @@ class FixedStepPlant(ABC):
     @property
     def state(self) -> VehicleState:
         """Return the true state now."""
-        return VehicleState.from_array(self._x)
+        if self._state is None:
+            self._state = VehicleState.from_array(self._x)
+        return self._state
 
     def reset(self, initial: VehicleState) -> None:
         """Restart at ``initial`` with time 0 and the noise generator re-seeded."""
@@ -135,6 +144,7 @@ class FixedStepPlant(ABC):
         if not np.all(np.isfinite(values)):
             raise ValueError(f'initial state has non-finite fields: {initial}')
         self._x = values
+        self._state = None
         self._steps = 0
         self._noise.reseed()
 
@@ -152,12 +162,15 @@ class FixedStepPlant(ABC):
         if not all(math.isfinite(value) for value in command_values):
             raise ValueError(f'commands must be finite, got {commands}')
         n_steps = self.steps_in(duration)
+        self._state = None
         self._advance(commands, n_steps)
         self._steps += n_steps
         return self.state
 
     def measure(self) -> VehicleState:
         """State as measured now (true state plus seeded sensor noise)."""
+        if not self._noise.active:
+            return self.state
         return VehicleState.from_array(self._noise.apply(self._x))
 
     @abstractmethod

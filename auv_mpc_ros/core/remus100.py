@@ -405,7 +405,9 @@ class Remus100Plant(FixedStepPlant):
         return out
 
     def _advance(self, commands: Commands, n_steps: int) -> None:
-        self._commands[:] = (commands.thrust, commands.rudder, commands.stern_plane)
+        self._commands[0] = commands.thrust
+        self._commands[1] = commands.rudder
+        self._commands[2] = commands.stern_plane
         done = integrate(self._x, self._commands, self._coefficients, self._mass_inverse,
                          self._limit_values, self._current_ned, self.dt, n_steps)
         if done < n_steps:
