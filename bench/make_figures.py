@@ -58,6 +58,7 @@ def main():
     figures = args.out / 'figures'
     figures.mkdir(parents=True, exist_ok=True)
     sections = [HEADER]
+    summary = {}
     for name in scenario_names():
         base = load_scenario(name)
         figure = f' (paper {base.figure})' if base.figure else ''
@@ -72,9 +73,13 @@ def main():
                                  limits[axis])
                 print(f'wrote {path}')
             rows.update({f'{plant_name} / {axis}': m for axis, m in metrics.items()})
+            summary.update({f'{name} / {plant_name} / {axis}': metrics[axis]
+                            for axis in exercised_axes(scenario)})
             lines.append(f'- {plant_name}: {scenario.description}; {scenario.duration:g} s')
         lines += ['', metrics_markdown(rows, label='plant / axis')]
         sections.append('\n'.join(lines))
+    sections.insert(1, '## Summary: the exercised axes\n\n' + metrics_markdown(
+        summary, label='scenario / plant / axis'))
     (args.out / 'metrics.md').write_text('\n\n'.join(sections) + '\n')
     print(f'wrote {args.out / "metrics.md"}')
 

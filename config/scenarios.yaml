@@ -22,8 +22,9 @@
 #   pitch limit the paper's 0-40 s window would show the dive a fifth done, so paper-depth runs
 #   300 s on both plants.  (Without the pitch limit the linear plant reaches 100 m faster only by
 #   pitching beyond 57 deg, and diverges for looser limits.)
-# - The REMUS 100 is slightly positively buoyant and the nonlinear plant has no free surface:
-#   steering and speed runs start and hold at 5 m depth instead of at the surface.
+# - The nonlinear plant has no free surface (it can fly above down = 0) and a real REMUS 100 is
+#   slightly positively buoyant (Prestero: +7 N, plant_simulator net_buoyancy): steering and
+#   speed runs start and hold at 5 m depth instead of at the surface.
 # - The paper's speed model starts from rest; on remus100 a start from rest leaves the fins
 #   without authority (depth is lost while the vehicle gathers way), so paper-speed starts at the
 #   trim speed 1.54 m/s and steps down to the paper's 1 m/s.
