@@ -312,3 +312,20 @@ def test_make_plant_builds_either_plant_from_the_params_file():
     assert linear.trim_thrust(1.0) == pytest.approx(damping / 0.9)
     with pytest.raises(ValueError, match="valid choices: \\['linear', 'remus100'\\]"):
         make_plant({**plant_params, 'plant': 'submarine'})
+
+
+def test_rk4_converges_at_fourth_order():
+    limits = ActuatorLimits(fin_rate_max=math.inf)
+    finals = {}
+    for dt in (0.04, 0.02, 0.01):
+        plant = Remus100Plant(dt=dt, limits=limits)
+        plant.reset(_trimmed(plant))
+        for k in range(50):
+            state = plant.step(Commands(thrust=4.0 + math.sin(0.1 * k),
+                                        rudder=0.1 * math.sin(0.07 * k),
+                                        stern_plane=0.05 * math.cos(0.09 * k)), 0.2)
+        finals[dt] = state.to_array()
+    coarse = np.max(np.abs(finals[0.04] - finals[0.01]))
+    fine = np.max(np.abs(finals[0.02] - finals[0.01]))
+    # Richardson: the error ratio of dt 0.04 vs 0.02 (both against 0.01) is 17 for 4th order.
+    assert 0.0 < fine < 1e-6 and coarse / fine > 10.0

@@ -105,7 +105,7 @@ class Remus100Parameters:
     Z_vp: float = _coefficient(-35.5, 'kg/rad')
     Z_rp: float = _coefficient(1.93, 'kg/rad')
     Z_uuds: float = _coefficient(-9.64, 'kg/(m rad)')
-    K_pp: float = _coefficient(-0.130, 'kg m^2/rad^2', _PRESTERO + ' (some copies -1.30e-3)')
+    K_pp: float = _coefficient(-1.30e-3, 'kg m^2/rad^2', _PRESTERO + ' (some copies -0.130)')
     M_ww: float = _coefficient(3.18, 'kg')
     M_qq: float = _coefficient(-188.0, 'kg m^2/rad^2', _PRESTERO + ' (some copies use -9.40)')
     M_uw: float = _coefficient(24.0, 'kg')
@@ -125,7 +125,8 @@ class Remus100Parameters:
     Y_rdot: float = _coefficient(1.93, 'kg m/rad')
     Z_wdot: float = _coefficient(-35.5, 'kg')
     Z_qdot: float = _coefficient(-1.93, 'kg m/rad')
-    K_pdot: float = _coefficient(-0.0704, 'kg m^2/rad', _PRESTERO + ' (some copies -1.41e-2)')
+    K_pdot: float = _coefficient(
+        -1.41e-2, 'kg m^2/rad', _PRESTERO + ' (agrees with M_rp = K_pdot - N_rdot = 4.86)')
     M_wdot: float = _coefficient(-1.93, 'kg m')
     M_qdot: float = _coefficient(-4.88, 'kg m^2/rad')
     N_vdot: float = _coefficient(1.93, 'kg m')
