@@ -230,6 +230,12 @@ class Controller:
         self._G = np.vstack(rows)
         self._h0 = np.concatenate(rhs)
         self._H = np.vstack(contexts)
+        # Margin of the unconstrained optimum eta = -E x, in one product with the context:
+        # h - G eta = h0 + (H + G [E 0 0]) [x; x_m; u_prev] (negative where violated).
+        eta_context = np.zeros((terms, context))
+        eta_context[:, :n] = design.eta_gain
+        self._violation = self._H + self._G @ eta_context
+        self._context = np.zeros(context)
         slack_of_row = np.concatenate(slack_of_row)
         # Whitened QP in z = [eps; xi] with xi = U eta (so the Hessian is the identity).
         n_slack = len(self.state_limits)
@@ -267,12 +273,16 @@ class Controller:
 
     def augmented_state(self, state: np.ndarray, setpoint: float) -> np.ndarray:
         """Form the MPC state [Delta x_m(k); y(k) - r] from ``state`` and the memory."""
-        delta = state - (state if self._previous_state is None else self._previous_state)
+        n_m = state.size
+        x = np.empty(n_m + 1)
+        np.subtract(state, state if self._previous_state is None else self._previous_state,
+                    out=x[:n_m])
         error = state[self._output_index] - setpoint
         if self.wrap_output:
-            delta[self._output_index] = wrap_angle(delta[self._output_index])
+            x[self._output_index] = wrap_angle(x[self._output_index])
             error = wrap_angle(error)
-        return np.append(delta, error)
+        x[n_m] = error
+        return x
 
     def step(self, state: Sequence[float], setpoint: float,
              applied_input: Optional[float] = None) -> StepResult:
@@ -292,16 +302,18 @@ class Controller:
                 applied_input) else min(max(0.0, limits.lower), limits.upper)
             self._previous_input = min(max(fallback, limits.lower), limits.upper)
         u_prev = self._previous_input
-        if state.shape != (self.model.n_states,) or not np.all(np.isfinite(state)) \
+        if state.shape != (self.model.n_states,) or not np.isfinite(state).all() \
                 or not math.isfinite(setpoint):
             return StepResult(u_prev, StepStatus.FALLBACK, solve_time=time.perf_counter() - start,
                               message='non-finite state or set point: input held')
         x = self.augmented_state(state, setpoint)
+        context = self._context
+        n = x.size
+        context[:n], context[n:-1], context[-1] = x, state, u_prev
         eta = -self.design.eta_gain @ x
-        h = self._h0 + self._H @ np.concatenate([x, state, [u_prev]])
         status, active, slack, message = StepStatus.UNCONSTRAINED, 0, 0.0, ''
-        if np.any(self._G @ eta > h + _FEASIBILITY_TOLERANCE):
-            solution = self._solve_qp(x, h)
+        if (self._violation @ context + self._h0).min() < -_FEASIBILITY_TOLERANCE:
+            solution = self._solve_qp(x, self._h0 + self._H @ context)
             if solution is None:
                 status, message = StepStatus.FALLBACK, 'QP solver failed: saturated law used'
             else:
