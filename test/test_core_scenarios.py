@@ -76,6 +76,7 @@ def test_unknown_scenario_lists_the_known_ones():
 def test_zero_order_hold_switches_at_the_step_time():
     schedule = AxisSchedule((0.0, 10.0), (1.0, 2.0))
     assert schedule.sample(np.array([0.0, 9.999, 10.0, 50.0])).tolist() == [1.0, 1.0, 2.0, 2.0]
+    assert schedule.value(np.nextafter(10.0, 0.0)) == 2.0
     sine = AxisSchedule((0.0,), (1.0,), Sine(amplitude=2.0, period=8.0, start=4.0))
     assert sine.value(2.0) == 1.0
     assert sine.value(6.0) == pytest.approx(3.0)

@@ -39,6 +39,9 @@ from .vehicle import Setpoints
 
 SCENARIOS_FILE_NAME = 'scenarios.yaml'
 
+#: Slack (s) with which a sample time counts as reaching a step time.
+STEP_TIME_TOLERANCE = 1e-9
+
 #: Set-point names in :class:`~auv_mpc_ros.core.vehicle.Setpoints` order.
 SETPOINT_NAMES = tuple(f.name for f in fields(Setpoints))
 
@@ -109,7 +112,8 @@ class AxisSchedule:
     def sample(self, times: np.ndarray) -> np.ndarray:
         """Set point at each of ``times`` (s), same shape."""
         times = np.asarray(times, dtype=float)
-        index = np.searchsorted(self.times, times, side='right') - 1
+        # A step applies from its time even when k * Ts rounds a hair below it.
+        index = np.searchsorted(self.times, times + STEP_TIME_TOLERANCE, side='right') - 1
         values = np.asarray(self.values)[np.clip(index, 0, None)]
         if self.sine is not None:
             phase = 2.0 * np.pi * (times - self.sine.start) / self.sine.period
