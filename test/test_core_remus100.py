@@ -208,6 +208,38 @@ def test_vehicle_drifts_with_the_current():
     assert 0.4 < state.u < 0.5 and state.north > 50.0
 
 
+def test_current_is_galilean_a_manoeuvre_in_moving_water_is_the_still_one_carried_along():
+    flow = OceanCurrent(speed=0.4, direction=2.0, vertical=-0.05)
+    still = Remus100Plant()
+    moving = Remus100Plant(current=flow)
+    start = VehicleState(roll=0.1, pitch=-0.05, yaw=0.7, u=1.4, v=0.05, w=-0.03, p=0.05,
+                         q=0.02, r=-0.1, thrust=4.0)
+    still.reset(start)
+    carried = start.to_array()
+    carried[6:9] += _body(start) @ flow.ned()
+    moving.reset(VehicleState.from_array(carried))
+    for k in range(40):
+        commands = Commands(thrust=5.0, rudder=0.1 * math.sin(0.3 * k), stern_plane=0.05)
+        a = still.step(commands, 0.5)
+        b = moving.step(commands, 0.5)
+    np.testing.assert_allclose(b.to_array()[:3], a.to_array()[:3] + flow.ned() * 20.0,
+                               atol=1e-6)
+    np.testing.assert_allclose(b.to_array()[3:6], a.to_array()[3:6], atol=1e-8)
+    np.testing.assert_allclose(b.to_array()[6:9], a.to_array()[6:9] + _body(a) @ flow.ned(),
+                               atol=1e-8)
+    np.testing.assert_allclose(b.to_array()[9:], a.to_array()[9:], atol=1e-8)
+
+
+def _body(state):
+    """NED-to-body rotation matrix (transpose of R_zyx) at the state's Euler angles."""
+    c, s = np.cos, np.sin
+    phi, theta, psi = state.roll, state.pitch, state.yaw
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, c(phi), -s(phi)], [0.0, s(phi), c(phi)]])
+    ry = np.array([[c(theta), 0.0, s(theta)], [0.0, 1.0, 0.0], [-s(theta), 0.0, c(theta)]])
+    rz = np.array([[c(psi), -s(psi), 0.0], [s(psi), c(psi), 0.0], [0.0, 0.0, 1.0]])
+    return (rz @ ry @ rx).T
+
+
 def test_same_seed_same_trajectory_other_seed_other_noise():
     std = NoiseStd(position=0.2, angle=0.01, linear_velocity=0.02, angular_velocity=0.005)
 

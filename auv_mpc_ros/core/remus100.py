@@ -438,7 +438,7 @@ def linearise(plant: Remus100Plant, speed: float = NOMINAL_SPEED,
     paper).  Returns ``{'steering': [v, r, psi] <- rudder, 'depth': [w, q, z,
     theta] <- stern plane}`` as continuous-time :class:`LinearModel` with the
     state names of :mod:`auv_mpc_ros.core.models`.  With positive buoyancy the
-    point is not an exact equilibrium (w' = (B - W)/(m - Z_w') there); the
+    point is not an exact equilibrium (w' ~ (W - B)/(m - Z_w') there); the
     Jacobian is still the local linear model.
 
     :param plant: the plant (its parameters, scale and current are used).
