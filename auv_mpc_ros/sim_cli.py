@@ -28,6 +28,7 @@ from typing import Optional, Sequence, TextIO
 
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, run_report, trajectory_metrics
+from auv_mpc_ros.core.plant_base import PlantDivergedError
 from auv_mpc_ros.core.plants import PLANTS
 from auv_mpc_ros.core.plotting import plot_trajectory, write_csv
 from auv_mpc_ros.core.scenarios import (
@@ -136,13 +137,16 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Run the command line; return the process exit code (0 ok, 2 bad input)."""
+    """Run the command line; return the exit code (0 ok, 1 plant diverged, 2 bad input)."""
     args = _parser().parse_args(argv)
     try:
         return _run(args)
     except (OSError, ValueError, KeyError) as error:
         print(f'{PROGRAM}: error: {error}', file=sys.stderr)
         return 2
+    except PlantDivergedError as error:
+        print(f'{PROGRAM}: error: the closed loop diverged: {error}', file=sys.stderr)
+        return 1
 
 
 if __name__ == '__main__':

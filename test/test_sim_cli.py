@@ -91,3 +91,14 @@ def test_process_exit_code_on_a_bad_scenario():
         cwd=PACKAGE_ROOT, capture_output=True, text=True, timeout=120)
     assert result.returncode == 2
     assert result.stderr.strip().startswith("auv_mpc_sim: error: unknown scenario 'nope'")
+
+
+def test_a_diverging_loop_is_reported(tmp_path, capsys):
+    params = tmp_path / 'params.yaml'
+    text = (PACKAGE_ROOT / 'config' / 'auv_mpc.yaml').read_text()
+    # Without the pitch limit the depth MPC noses the vehicle past 89 deg in the 100 m dive.
+    params.write_text(text.replace('pitch_max: 0.349', 'pitch_max: 3.0'))
+    assert main(['--scenario', 'paper-depth', '--plant', 'remus100', '--params-file',
+                 str(params), '--out', str(tmp_path / 'x')]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith('auv_mpc_sim: error: the closed loop diverged: ')
