@@ -43,6 +43,7 @@ speed_controller:
       mass: 31.41                # kg, m - X_u' (REMUS 100)
       damping: 4.99              # kg/s, tangent of the quadratic drag at 1.54 m/s
       thrust_deduction: 0.1
+      actuator_time_constant: 0.0  # s, thrust lag in the MPC model (0.0: none)
     mpc:
       laguerre_pole: 0.5         # discrete Laguerre pole a, 0 <= a < 1
       laguerre_terms: 5          # N (Table II control horizon)
@@ -63,6 +64,10 @@ speed_controller:
 steering_controller:
   ros__parameters:
     control_period: 0.2
+    model:
+      source: remus100           # paper (eq. 6 matrices, for the linear plant) | remus100
+                                 # (its linearisation at 1.54 m/s, for the remus100 plant)
+      actuator_time_constant: 0.1  # s, rudder servo lag in the MPC model (0.0: none)
     mpc:
       laguerre_pole: 0.5
       laguerre_terms: 5
@@ -80,6 +85,9 @@ steering_controller:
 depth_controller:
   ros__parameters:
     control_period: 0.2
+    model:
+      source: remus100           # paper (eq. 8 matrices) | remus100, as for steering
+      actuator_time_constant: 0.1  # s, stern-plane servo lag in the MPC model (0.0: none)
     mpc:
       laguerre_pole: 0.5
       laguerre_terms: 5

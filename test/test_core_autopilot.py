@@ -16,12 +16,14 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from auv_mpc_ros.core.autopilot import (
-    AXES, Autopilot, build_axis_controller, COMMAND_FIELDS, node_name)
+    AXES, Autopilot, build_axis_controller, COMMAND_FIELDS, match_plant, node_name)
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.controller import StepStatus
+from auv_mpc_ros.core.models import depth_model
 from auv_mpc_ros.core.vehicle import Commands, Setpoints, VehicleState
 
 PARAMS = load_params()
@@ -44,11 +46,37 @@ def test_autopilot_commands_each_actuator_from_its_own_axis():
 
 
 def test_axis_controllers_read_the_marine_state_fields():
-    depth = build_axis_controller('depth', PARAMS[node_name('depth')])
-    state = VehicleState(w=0.1, q=0.2, down=3.0, pitch=-0.1)
+    paper = match_plant(PARAMS, 'linear')
+    depth = build_axis_controller('depth', paper[node_name('depth')])
+    state = VehicleState(w=0.1, q=0.2, down=3.0, pitch=-0.1, stern_plane=0.05)
     assert depth.model_state(state).tolist() == [0.1, 0.2, 3.0, -0.1]
-    steering = build_axis_controller('steering', PARAMS[node_name('steering')])
+    steering = build_axis_controller('steering', paper[node_name('steering')])
     assert steering.model_state(VehicleState(v=1.0, r=2.0, yaw=3.0)).tolist() == [1.0, 2.0, 3.0]
+    # With the fin lag in the model, the actual fin angle is a state too.
+    lagged = build_axis_controller('depth', PARAMS[node_name('depth')])
+    assert lagged.model_state(state).tolist() == [0.1, 0.2, 3.0, -0.1, 0.05]
+
+
+def test_match_plant_flies_each_plant_with_its_own_model():
+    linear = match_plant(PARAMS, 'linear')
+    remus = match_plant(PARAMS, 'remus100')
+    for axis in ('steering', 'depth'):
+        assert linear[node_name(axis)]['model.source'] == 'paper'
+        assert linear[node_name(axis)]['model.actuator_time_constant'] == 0.0
+        assert remus[node_name(axis)]['model.source'] == 'remus100'
+        assert remus[node_name(axis)]['model.actuator_time_constant'] == PARAMS[
+            'plant_simulator']['actuators.fin_time_constant']
+    np.testing.assert_array_equal(
+        build_axis_controller('depth', linear['depth_controller']).controller.model.B,
+        depth_model().B)
+    remus_depth = build_axis_controller('depth', remus['depth_controller']).controller.model
+    assert remus_depth.state_names == ('w', 'q', 'z', 'theta', 'stern_plane')
+    assert abs(remus_depth.A[1, 4]) < abs(depth_model().B[1, 0])  # weaker stern plane
+    with pytest.raises(ValueError, match='unknown plant'):
+        match_plant(PARAMS, 'submarine')
+    with pytest.raises(ValueError, match='model.source'):
+        build_axis_controller('depth', dict(PARAMS['depth_controller'],
+                                            **{'model.source': 'fossen'}))
 
 
 def test_setpoint_ranges_come_from_the_params_file():

@@ -20,13 +20,14 @@ import numpy as np
 import pytest
 
 from auv_mpc_ros.core import controller as controller_module
-from auv_mpc_ros.core.autopilot import controller_from_params, node_name
+from auv_mpc_ros.core.autopilot import controller_from_params, match_plant, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.controller import (
     Controller, InputLimits, MpcSettings, StateLimit, StepStatus, wrap_angle)
 from auv_mpc_ros.core.models import depth_model, steering_model
 
-PARAMS = load_params()
+# The paper's models with instantaneous fins (the ``linear`` plant's controllers).
+PARAMS = match_plant(load_params(), 'linear')
 
 
 def run(controller, setpoint, steps, x0=None, disturbance=0.0):

@@ -239,9 +239,11 @@ def assert_held(metrics, axis, tolerance):
 def test_remus100_depth_step():
     trajectory, metrics = metrics_of('paper-depth', 'remus100')
     depth = metrics['depth']
-    assert depth.settling_time is not None and depth.settling_time <= 1.25 * DEPTH_BOUND
-    assert depth.overshoot <= 1.0 and abs(depth.steady_state_error) <= 0.5
-    assert depth.state_peak <= math.radians(25.0)
+    # The targets: 2 % settling within 1.10 x the 20-degree physical bound,
+    # overshoot <= 0.5 m; pitch may pass the soft 20-degree limit by model mismatch only.
+    assert depth.settling_time is not None and depth.settling_time <= 1.10 * DEPTH_BOUND
+    assert depth.overshoot <= 0.5 and abs(depth.steady_state_error) <= 0.05
+    assert depth.state_peak <= math.radians(21.5)
     assert np.max(np.abs(trajectory.field('stern_plane'))) <= 0.237 + 1e-9
     assert_within_limits(metrics)
     assert_held(metrics, 'speed', 0.1)
@@ -254,7 +256,7 @@ def test_remus100_heading_step():
     assert heading.rise_time <= 4.0 and heading.settling_time <= 10.0
     assert heading.overshoot_percent <= 20.0 and abs(heading.steady_state_error) <= 0.01
     assert_within_limits(metrics)
-    assert_held(metrics, 'depth', 1.0)
+    assert_held(metrics, 'depth', 0.1)
     assert_held(metrics, 'speed', 0.15)
 
 
@@ -264,7 +266,7 @@ def test_remus100_heading_sine():
     last_period = trajectory.time >= trajectory.duration - 40.0
     assert np.ptp(trajectory.output('steering')[last_period]) == pytest.approx(1.0, abs=0.1)
     assert_within_limits(metrics)
-    assert_held(metrics, 'depth', 1.0)
+    assert_held(metrics, 'depth', 0.1)
 
 
 def test_remus100_speed_step():
@@ -279,7 +281,7 @@ def test_remus100_speed_step():
 def test_remus100_survey():
     trajectory, metrics = metrics_of('survey', 'remus100')
     depth = trajectory.output('depth')
-    assert np.max(np.abs(depth[trajectory.time >= 90.0] - 30.0)) <= 1.0
+    assert np.max(np.abs(depth[trajectory.time >= 90.0] - 30.0)) <= 0.3
     heading_error = wrap_angle(trajectory.setpoint('steering') - trajectory.output('steering'))
     assert np.max(np.abs(heading_error[trajectory.time >= 135.0])) <= 0.1
     speed = metrics['speed']

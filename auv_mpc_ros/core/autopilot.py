@@ -21,13 +21,15 @@ command.  The same objects drive the headless simulator and the ROS nodes.
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 import math
-from typing import Callable, Dict, Mapping, Optional, Tuple
+from typing import Any, Callable, Dict, Mapping, Optional, Tuple
 
 import numpy as np
 
 from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
-from .models import depth_model, LinearModel, speed_model, steering_model
+from .models import depth_model, LinearModel, speed_model, steering_model, with_actuator_lag
+from .remus100 import linearise, Remus100Plant
 from .vehicle import Commands, Setpoints, VehicleState
 
 AXES = ('speed', 'steering', 'depth')
@@ -40,10 +42,58 @@ def node_name(axis: str) -> str:
     return f'{axis}_controller'
 
 
+#: VehicleState field of each model state (the paper's names on the left).
+VEHICLE_FIELDS = {'u': 'u', 'v': 'v', 'r': 'r', 'psi': 'yaw', 'w': 'w', 'q': 'q', 'z': 'down',
+                  'theta': 'pitch', 'thrust': 'thrust', 'rudder': 'rudder',
+                  'stern_plane': 'stern_plane'}
+
+#: The fin model each plant is flown with: its own linearisation at 1.54 m/s.
+PLANT_MODEL_SOURCES = {'linear': 'paper', 'remus100': 'remus100'}
+
+
+@lru_cache(maxsize=1)
+def _remus100_models() -> Dict[str, LinearModel]:
+    return linearise(Remus100Plant())
+
+
 def _speed_model(params: Mapping) -> LinearModel:
     # Position is unobservable from u (zero gain): the controller uses the [u] part.
     return speed_model(params['model.mass'], params['model.damping'],
                        params['model.thrust_deduction']).select(['u'])
+
+
+def _fin_model(axis: str) -> Callable[[Mapping], LinearModel]:
+    """Steering or depth model from ``model.source``: the paper's matrices or remus100's."""
+    sources = {'paper': {'steering': steering_model, 'depth': depth_model}[axis],
+               'remus100': lambda: _remus100_models()[axis]}
+
+    def build(params: Mapping) -> LinearModel:
+        source = params['model.source']
+        if source not in sources:
+            raise ValueError(f'model.source must be one of {sorted(sources)}, got {source!r}')
+        return sources[source]()
+    return build
+
+
+def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, Dict[str, Any]]:
+    """
+    Copy of the params with the steering and depth MPC models made those of ``plant``.
+
+    The paper's matrices with instantaneous fins fly the ``linear`` plant (which
+    is exactly that); ``remus100`` is flown with its numerical linearisation and
+    the fin lag of ``plant_simulator`` (``actuators.fin_time_constant``): the
+    paper's depth model is linearly unstable in closed loop on remus100 (its
+    stern plane is 0.22-0.44 as effective), and an unmodelled 0.1 s fin lag
+    turns the depth loop into a limit cycle.  ValueError for an unknown plant.
+    """
+    if plant not in PLANT_MODEL_SOURCES:
+        raise ValueError(f'unknown plant {plant!r}; choose one of {sorted(PLANT_MODEL_SOURCES)}')
+    matched = {node: dict(params) for node, params in params_by_node.items()}
+    lag = 0.0 if plant == 'linear' else matched['plant_simulator']['actuators.fin_time_constant']
+    for axis in ('steering', 'depth'):
+        matched[node_name(axis)]['model.source'] = PLANT_MODEL_SOURCES[plant]
+        matched[node_name(axis)]['model.actuator_time_constant'] = lag
+    return matched
 
 
 def _depth_limits(params: Mapping) -> Tuple[StateLimit, ...]:
@@ -54,20 +104,17 @@ def _depth_limits(params: Mapping) -> Tuple[StateLimit, ...]:
 
 @dataclass(frozen=True)
 class AxisSpec:
-    """How one axis reads the vehicle state: VehicleState fields in model-state order."""
+    """How one axis builds its model and state limits from its params."""
 
-    state_fields: Tuple[str, ...]
     build_model: Callable[[Mapping], LinearModel]
     build_state_limits: Callable[[Mapping], Tuple[StateLimit, ...]]
     wrap_output: bool
 
 
 AXIS_SPECS = {
-    'speed': AxisSpec(('u',), _speed_model, lambda params: (), False),
-    'steering': AxisSpec(('v', 'r', 'yaw'), lambda params: steering_model(),
-                         lambda params: (), True),
-    'depth': AxisSpec(('w', 'q', 'down', 'pitch'), lambda params: depth_model(),
-                      _depth_limits, False),
+    'speed': AxisSpec(_speed_model, lambda params: (), False),
+    'steering': AxisSpec(_fin_model('steering'), lambda params: (), True),
+    'depth': AxisSpec(_fin_model('depth'), _depth_limits, False),
 }
 
 
@@ -86,7 +133,7 @@ class AxisController:
         self.setpoint_field = SETPOINT_FIELDS[axis]
         self.controller = controller
         self.setpoint_range = setpoint_range
-        self._fields = AXIS_SPECS[axis].state_fields
+        self._fields = tuple(VEHICLE_FIELDS[name] for name in controller.model.state_names)
 
     def model_state(self, state: VehicleState) -> np.ndarray:
         """Read the subsystem model state (model units) from the vehicle state."""
@@ -137,6 +184,9 @@ def controller_from_params(axis: str, params: Mapping) -> Controller:
         raise ValueError(f'missing parameter: {error.args[0]}') from None
     try:
         model = spec.build_model(params)
+        lag = params.get('model.actuator_time_constant', 0.0)
+        if lag > 0.0:
+            model = with_actuator_lag(model, lag)
     except (ValueError, TypeError) as error:
         raise ValueError(f'{node_name(axis)} model.* parameters: {error}') from None
     except KeyError as error:

@@ -245,3 +245,31 @@ def augment_continuous(model: LinearModel) -> Tuple[np.ndarray, np.ndarray, np.n
     C = np.zeros((1, n + 1))
     C[0, n] = 1.0
     return A, B, C
+
+
+def with_actuator_lag(model: LinearModel, time_constant: float) -> LinearModel:
+    """
+    Append a first-order actuator to ``model``: delta' = (delta_c - delta) / tau.
+
+    The actuator position becomes the last state (named after the input), the
+    command delta_c the new input.  Used when the servo lag (e.g. 0.1 s fins) is
+    not negligible against the control period.
+
+    :param time_constant: tau (s), > 0.
+    """
+    if model.is_discrete:
+        raise ValueError('with_actuator_lag needs a continuous-time model')
+    if not time_constant > 0.0:
+        raise ValueError(f'actuator time constant must be positive, got {time_constant}')
+    n = model.n_states
+    A = np.zeros((n + 1, n + 1))
+    A[:n, :n] = model.A
+    A[:n, n:] = model.B
+    A[n, n] = -1.0 / time_constant
+    B = np.zeros((n + 1, 1))
+    B[n, 0] = 1.0 / time_constant
+    return LinearModel(
+        A=A, B=B, C=np.append(model.C, 0.0), state_names=model.state_names + (model.input_name,),
+        input_name=model.input_name, output_name=model.output_name,
+        state_units=model.state_units + (model.input_unit,), input_unit=model.input_unit,
+        description=f'{model.description} + {time_constant} s actuator lag')

@@ -28,7 +28,7 @@ from typing import Any, Callable, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from .autopilot import Autopilot, AXES, COMMAND_FIELDS, SETPOINT_FIELDS
+from .autopilot import Autopilot, AXES, COMMAND_FIELDS, match_plant, SETPOINT_FIELDS
 from .config import load_params
 from .plants import initial_state as trimmed_state, make_plant
 from .scenarios import load_scenario, Scenario, SETPOINT_NAMES, SETPOINT_STATE_FIELDS
@@ -224,13 +224,17 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
 
 
 def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optional[str] = None,
-                      seed: Optional[int] = None) -> Tuple[Plant, Autopilot, str]:
+                      seed: Optional[int] = None,
+                      match_models: bool = True) -> Tuple[Plant, Autopilot, str]:
     """
     Build the plant and the autopilot of a params file.
 
     :param params: :func:`~auv_mpc_ros.core.config.load_params` output.
     :param plant_name: ``linear`` or ``remus100`` instead of ``plant_simulator.plant``.
     :param seed: sensor-noise seed instead of ``plant_simulator.seed``.
+    :param match_models: fly the plant with its own fin models
+        (:func:`~auv_mpc_ros.core.autopilot.match_plant`); False keeps the params'
+        ``model.*`` choices, e.g. to study model mismatch.
     :return: (plant, autopilot, plant name).
     """
     plant_params = dict(params['plant_simulator'])
@@ -239,6 +243,8 @@ def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optio
     if seed is not None:
         plant_params['seed'] = seed
     plant = make_plant(plant_params, params.get('speed_controller'))
+    if match_models:
+        params = match_plant(params, plant_params['plant'])
     return plant, Autopilot.from_params(params), plant_params['plant']
 
 
