@@ -16,7 +16,8 @@
 ``auv_mpc_launch``: the plant and the three controllers, a mission, a log.
 
 By default the four nodes run in this process on one SingleThreadedExecutor
-(the composed.py pattern); ``--processes`` starts them as child processes
+(the composed.py pattern; ``--executor events`` takes rclpy's experimental
+EventsExecutor instead, about twice as fast); ``--processes`` starts them as child processes
 that talk over DDS on loopback.  A :class:`Mission` node publishes the
 latched set points (held values or a scenario schedule), records every
 control instant from the topics, prints a status line, and on exit the run
@@ -24,16 +25,18 @@ is written as CSV + PNG with the headless simulator's writers.
 """
 
 import argparse
+import functools
 import math
 import os
 from pathlib import Path
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from typing import Dict, List, Mapping, Optional, Sequence
 
-from auv_mpc_ros.core.autopilot import AXES, node_name
+from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, node_name
 from auv_mpc_ros.core.config import default_params_file, load_params
 from auv_mpc_ros.core.controller import StepResult, StepStatus
 from auv_mpc_ros.core.metrics import params_limits
@@ -44,14 +47,16 @@ from auv_mpc_ros.core.simulation import control_steps, Trajectory
 from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
-from auv_mpc_ros.nodes.params import ParameterError, PLANT_NODE
+from auv_mpc_ros.nodes.params import ParameterError, PLANT_NODE, spin_until, \
+    write_namespaced_params
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 import numpy as np
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -67,6 +72,8 @@ CHILD_GRACE = 10.0
 CHILD_COMMANDS = {PLANT_NODE: ['auv_mpc_ros.nodes.plant_simulator'],
                   **{node_name(axis): ['auv_mpc_ros.nodes.controller_node', axis]
                      for axis in AXES}}
+#: Executors of the in-process mode by ``--executor`` name.
+EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
 _SETPOINT_AXIS = {'speed': 'speed', 'heading': 'steering', 'depth': 'depth'}
 _NANOSECONDS = 1e9
 
@@ -81,8 +88,13 @@ def held_scenario(initial: Setpoints, setpoints: Setpoints, duration: float) -> 
 
 def node_overrides(scenario: Scenario, sim_time: bool,
                    plant: Optional[str] = None) -> Dict[str, List[Parameter]]:
-    """Parameter overrides per node name: lockstep / sim time, the plant and its start."""
-    shared = [Parameter('lockstep', value=sim_time), Parameter('use_sim_time', value=sim_time)]
+    """
+    Parameter overrides per node name: lockstep, the plant and its start.
+
+    Lockstep controllers are driven by the stamps of the states they receive, so
+    they need no /clock subscription (``use_sim_time`` stays false).
+    """
+    shared = [Parameter('lockstep', value=sim_time)]
     plant_overrides = [Parameter('lockstep', value=sim_time)] + [
         Parameter(f'initial.{name}', value=float(getattr(scenario.initial, name)))
         for name in SETPOINT_NAMES]
@@ -98,86 +110,92 @@ def build_nodes(context: Context, params_file: os.PathLike, scenario: Scenario,
     Create the plant and the three controllers with the params file loaded.
 
     :param context: rclpy context the nodes belong to.
-    :param params_file: ROS 2 params file (``--params-file``).
+    :param params_file: ROS 2 params file; its node sections are passed on as
+        ``/**/<node>`` so that they reach the nodes in ``namespace``.
     :param scenario: gives the plant's initial speed, heading and depth.
     :param sim_time: lockstep sim time (the plant publishes /clock) or real time.
     :param plant: ``linear`` or ``remus100`` instead of the params file's choice.
     :param namespace: namespace of all four nodes.
     :return: nodes by name (``plant_simulator`` and ``<axis>_controller``).
     """
-    cli_args = ['--ros-args', '--params-file', str(params_file)]
     overrides = node_overrides(scenario, sim_time, plant)
     speed_params = load_params(params_file)[node_name('speed')]
-    nodes: Dict[str, Node] = {PLANT_NODE: PlantSimulator(
-        namespace=namespace, speed_params=speed_params, context=context, cli_args=cli_args,
-        parameter_overrides=overrides[PLANT_NODE])}
-    for axis in AXES:
-        nodes[node_name(axis)] = ControllerNode(
-            axis, namespace=namespace, context=context, cli_args=cli_args,
-            parameter_overrides=overrides[node_name(axis)])
+    with tempfile.TemporaryDirectory() as directory:  # read by rcl when a node is created
+        cli_args = ['--ros-args', '--params-file',
+                    str(write_namespaced_params(params_file, Path(directory) / 'params.yaml'))]
+        nodes: Dict[str, Node] = {PLANT_NODE: PlantSimulator(
+            namespace=namespace, speed_params=speed_params, context=context,
+            cli_args=cli_args, parameter_overrides=overrides[PLANT_NODE])}
+        for axis in AXES:
+            nodes[node_name(axis)] = ControllerNode(
+                axis, namespace=namespace, context=context, cli_args=cli_args,
+                parameter_overrides=overrides[node_name(axis)])
     return nodes
 
 
 class Mission(Node):
     """
-    Publishes the set points of a scenario and records the run from the topics.
+    Publishes the set points of a scenario and logs the run, one row per control instant.
 
-    Row k of the log is control instant k: the measured state (odom + actuators
-    stamped k Ts), the set points, the commands that answered it and the
-    controllers' diagnostics.  In lockstep the set points of t_k are published
-    from the plant's instant hook (in-process, so they are in place before the
-    state of t_k) or, for child processes, when all commands of t_(k-1) are in.
+    Row k holds t_k = k Ts, the true and measured state, the set points, the
+    commands held over [t_k, t_k + Ts) and the controllers' step results, as
+    :func:`~auv_mpc_ros.core.simulation.simulate` logs them.  In-process in
+    lockstep, :meth:`on_instant` runs as the plant's instant hook: it logs row
+    k - 1 from the nodes themselves and publishes the set points of t_k before
+    the state of t_k goes out.  Otherwise (``from_topics``) the log is read
+    from the topics: the measured state only (``state`` = ``measured``), the
+    commands, and the results from /diagnostics; in lockstep the set points of
+    t_(k+1) are published once all commands of t_k are in, and in real time
+    :meth:`publish_setpoints` is called by the launcher with the elapsed time.
 
     :param scenario: schedule, initial condition and duration.
     :param control_period: Ts (s).
     :param capacity: rows to preallocate (grows by doubling for open-ended runs).
-    :param lockstep: one row per lockstep instant; else one row per control period of
-        real time, the latest state and commands.
-    :param follow_commands: publish the set points of t_(k+1) once every command of t_k
-        is in (lockstep with the plant in another process).
-    :param from_diagnostics: fill the per-axis status columns from /diagnostics (the
-        nodes run elsewhere); in-process, :meth:`record_results` fills them instead.
+    :param lockstep: the plant runs in lockstep (one odom per instant).
+    :param from_topics: log from the topics instead of :meth:`on_instant`.
     """
 
     def __init__(self, scenario: Scenario, control_period: float, capacity: int,
-                 lockstep: bool = True, follow_commands: bool = False,
-                 from_diagnostics: bool = False, namespace: str = qos.NAMESPACE, **kwargs):
-        """Create the publishers, subscriptions and the log."""
-        super().__init__('mission', namespace=namespace, **kwargs)
+                 lockstep: bool = True, from_topics: bool = False,
+                 namespace: str = qos.NAMESPACE, **kwargs):
+        """Create the set-point publishers, the log and, if ``from_topics``, the subscriptions."""
+        super().__init__('mission', namespace=namespace, start_parameter_services=False,
+                         **kwargs)
         self.scenario = scenario
         self.control_period = control_period
         self.lockstep = lockstep
-        self._follow_commands = follow_commands
-        self._actuators = (0.0, 0.0, 0.0)
-        self._first_stamp: Optional[int] = None
         self._setpoint_publishers = {
             axis: self.create_publisher(Float64, qos.SETPOINT_TOPICS[axis], qos.SETPOINT_QOS)
             for axis in AXES}
         self._published: Optional[Setpoints] = None
-        self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom,
-                                 qos.STATE_QOS)
-        self.create_subscription(JointState, qos.ACTUATORS_TOPIC,
-                                 self._on_actuators, qos.STATE_QOS)
-        for j, axis in enumerate(AXES):
-            self.create_subscription(
-                Float64, qos.COMMAND_TOPICS[axis],
-                lambda message, j=j: self._on_command(j, message.data), qos.COMMAND_QOS)
-        if from_diagnostics:
-            self.create_subscription(DiagnosticArray, qos.DIAGNOSTICS_TOPIC,
-                                     self._on_diagnostics, qos.DIAGNOSTICS_QOS)
         n_fields, n_axes = len(STATE_FIELDS), len(AXES)
-        self._columns = {
-            'time': ((), float), 'measured': ((n_fields,), float), 'odom': ((n_fields,), float),
+        columns = {
+            'state': ((n_fields,), float), 'measured': ((n_fields,), float),
             'setpoints': ((n_axes,), float), 'commands': ((n_axes,), float),
             'status': ((n_axes,), np.int8), 'solve_time': ((n_axes,), float),
             'active_constraints': ((n_axes,), np.int32), 'slack': ((n_axes,), float),
             'answered': ((n_axes,), bool)}
         self._log = {name: np.zeros((capacity, *shape), dtype=dtype)
-                     for name, (shape, dtype) in self._columns.items()}
-        self.rows = 0          # rows started (a state of a new instant was seen)
-        self._row = -1
+                     for name, (shape, dtype) in columns.items()}
+        self._time = np.zeros(capacity)
+        self.rows = 0           # rows opened
+        self.complete = 0       # rows fully logged
+        self.final_state: Optional[np.ndarray] = None
         self._odom_stamp = self._actuator_stamp = -1
+        self._first_stamp: Optional[int] = None
+        self._actuators = (0.0, 0.0, 0.0)
+        if from_topics:
+            self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom, qos.STATE_QOS)
+            self.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
+                                     qos.STATE_QOS)
+            for j, axis in enumerate(AXES):
+                self.create_subscription(
+                    Float64, qos.COMMAND_TOPICS[axis],
+                    functools.partial(self._on_command, j), qos.COMMAND_QOS)
+            self.create_subscription(DiagnosticArray, qos.DIAGNOSTICS_TOPIC,
+                                     self._on_diagnostics, qos.DIAGNOSTICS_QOS)
         self._axis_of = {node_name(axis): j for j, axis in enumerate(AXES)}
+        self._follow_commands = from_topics and lockstep
         self.publish_setpoints(0.0)
 
     def publish_setpoints(self, t: float) -> None:
@@ -189,14 +207,51 @@ class Mission(Node):
                 self._setpoint_publishers[_SETPOINT_AXIS[name]].publish(Float64(data=value))
         self._published = setpoints
 
-    def _grow(self) -> None:
-        self._log = {name: np.concatenate([column, np.zeros_like(column)])
-                     for name, column in self._log.items()}
+    def on_instant(self, plant: PlantSimulator, controllers: Sequence[ControllerNode],
+                   t: float) -> None:
+        """
+        Instant hook of an in-process lockstep run (see the class docstring).
+
+        :param plant: the plant node; at t_k it still holds the commands of t_(k-1).
+        :param controllers: the three controller nodes (their last results are of t_(k-1)).
+        """
+        if plant.instant > 0:
+            row = self._open_row(plant.instant - 1)
+            log = self._log
+            log['state'][row] = plant.instant_state.to_array()
+            log['measured'][row] = plant.instant_measured.to_array()
+            log['commands'][row] = [getattr(plant.commands, COMMAND_FIELDS[axis])
+                                    for axis in AXES]
+            for controller in controllers:
+                self._record_result(row, AXES.index(controller.axis), controller.last_result)
+            self.complete = row + 1
+            self.final_state = plant.plant.state.to_array()
+        self.publish_setpoints(t)
+
+    def _record_result(self, row: int, j: int, result: Optional[StepResult]) -> None:
+        if result is None:
+            return
+        log = self._log
+        log['status'][row, j] = result.status.value
+        log['solve_time'][row, j] = result.solve_time
+        log['active_constraints'][row, j] = result.active_constraints
+        log['slack'][row, j] = result.slack
+
+    def _open_row(self, row: int, t: Optional[float] = None) -> int:
+        while row >= self._time.shape[0]:
+            self._log = {name: np.concatenate([column, np.zeros_like(column)])
+                         for name, column in self._log.items()}
+            self._time = np.concatenate([self._time, np.zeros_like(self._time)])
+        self._time[row] = row * self.control_period if t is None else t
+        self._log['setpoints'][row] = [getattr(self._published, name)
+                                       for name in SETPOINT_NAMES]
+        self.rows = max(self.rows, row + 1)
+        return row
 
     def _on_odom(self, message: Odometry) -> None:
         stamp = conversions.nanoseconds(message.header.stamp)
         if stamp == self._odom_stamp:
-            return
+            return  # a repeat of a lockstep instant
         try:
             state = conversions.odometry_to_state(message)
         except ValueError:
@@ -204,12 +259,16 @@ class Mission(Node):
         self._odom_stamp = stamp
         if self._first_stamp is None:
             self._first_stamp = stamp
-        elapsed = (stamp - self._first_stamp) / _NANOSECONDS
         if self.lockstep:
-            self._open_row(self.rows * self.control_period)  # t_k = k Ts, as simulate()
-        elif elapsed >= self.rows * self.control_period:
-            self._open_row(elapsed)
-        self._log['odom'][self._row] = state.to_array()
+            self._open_row(self.rows)
+        else:
+            elapsed = (stamp - self._first_stamp) / _NANOSECONDS
+            if elapsed < self.rows * self.control_period:
+                return  # real time: one row per control period
+            row = self._open_row(self.rows, elapsed)
+            self._log['commands'][row] = self._log['commands'][row - 1] if row else math.nan
+            self.complete = row
+        self._odom_state = state.to_array()
         self._complete_measured()
 
     def _on_actuators(self, message: JointState) -> None:
@@ -220,36 +279,30 @@ class Mission(Node):
         self._actuator_stamp = conversions.nanoseconds(message.header.stamp)
         self._complete_measured()
 
-    def _open_row(self, t: float) -> None:
-        if self.rows == self._log['time'].shape[0]:
-            self._grow()
-        self._row = self.rows
-        self.rows += 1
-        log = self._log
-        log['time'][self._row] = t
-        log['setpoints'][self._row] = [getattr(self._published, name)
-                                       for name in SETPOINT_NAMES]
-        log['commands'][self._row] = log['commands'][self._row - 1] if self._row else math.nan
-
     def _complete_measured(self) -> None:
-        if self._row < 0 or (self.lockstep and self._odom_stamp != self._actuator_stamp):
+        if self.rows == 0 or (self.lockstep and self._odom_stamp != self._actuator_stamp):
             return
-        values = self._log['odom'][self._row].copy()
+        values = self._odom_state.copy()
         for name, value in zip(('rudder', 'stern_plane', 'thrust'), self._actuators):
             values[STATE_FIELDS.index(name)] = value
-        self._log['measured'][self._row] = values
+        row = self.rows - 1
+        self._log['measured'][row] = self._log['state'][row] = values
+        self.final_state = values
 
-    def _on_command(self, j: int, value: float) -> None:
-        if self._row < 0:
+    def _on_command(self, j: int, message: Float64) -> None:
+        if self.rows == 0:
             return
-        self._log['commands'][self._row, j] = value
-        answered = self._log['answered'][self._row]
+        row = self.rows - 1
+        self._log['commands'][row, j] = message.data
+        answered = self._log['answered'][row]
         answered[j] = True
-        if self._follow_commands and answered.all():
-            self.publish_setpoints((self._row + 1) * self.control_period)
+        if self.lockstep and answered.all():
+            self.complete = row + 1
+            if self._follow_commands:
+                self.publish_setpoints((row + 1) * self.control_period)
 
     def _on_diagnostics(self, message: DiagnosticArray) -> None:
-        row = self._row
+        row = self.rows - 1
         if self.lockstep:  # the stamp is the instant's
             row = round(conversions.nanoseconds(message.header.stamp) / _NANOSECONDS
                         / self.control_period)
@@ -260,56 +313,30 @@ class Mission(Node):
             values = {value.key: value.value for value in status.values}
             if j is None or 'status' not in values:
                 continue
-            log = self._log
-            log['status'][row, j] = StepStatus[values['status']].value
-            log['solve_time'][row, j] = float(values['solve_time_ms']) * 1e-3
-            log['active_constraints'][row, j] = int(values['active_constraints'])
-            log['slack'][row, j] = float(values['slack'])
-
-    def record_results(self, row: int, results: Mapping[str, Optional[StepResult]]) -> None:
-        """Store the step results (by axis) of the controllers in row ``row``."""
-        if not 0 <= row < self.rows:
-            return
-        log = self._log
-        for j, axis in enumerate(AXES):
-            result = results[axis]
-            if result is not None:
-                log['status'][row, j] = result.status.value
-                log['solve_time'][row, j] = result.solve_time
-                log['active_constraints'][row, j] = result.active_constraints
-                log['slack'][row, j] = result.slack
+            self._record_result(row, j, StepResult(
+                input=float(values['command']), status=StepStatus[values['status']],
+                active_constraints=int(values['active_constraints']),
+                solve_time=float(values['solve_time_ms']) * 1e-3, slack=float(values['slack'])))
 
     def latest(self) -> Optional[tuple]:
         """Return (time s, measured state) of the newest row, None before the first."""
-        return None if self._row < 0 else (self._log['time'][self._row],
-                                           self._log['odom'][self._row])
-
-    def complete_rows(self) -> int:
-        """Count the complete rows: in lockstep, those whose three commands are all in."""
-        if not self.lockstep:
-            return self.rows
-        answered = self._log['answered'][:self.rows].all(axis=1)
-        return int(np.argmin(answered)) if not answered.all() else self.rows
+        if self.rows == 0:
+            return None
+        return self._time[self.rows - 1], self._log['measured'][self.rows - 1]
 
     def trajectory(self, plant_name: str, plant_dt: float, wall_time: float,
                    rows: Optional[int] = None) -> Trajectory:
-        """
-        Return the log as a :class:`~auv_mpc_ros.core.simulation.Trajectory` of ``rows``.
-
-        The topics carry the measured state only, so ``state`` holds it too
-        (the same as the true state when the plant has no sensor noise), and
-        ``final_state`` is the last measured state.
-        """
-        n = self.complete_rows() if rows is None else rows
+        """Return the first ``rows`` complete rows (default all) as a Trajectory."""
+        n = self.complete if rows is None else min(rows, self.complete)
         log = {name: column[:n] for name, column in self._log.items()}
+        final = self._log['state'][n] if n < self.rows and self.lockstep else self.final_state
         return Trajectory(
             scenario=self.scenario, plant_name=plant_name, control_period=self.control_period,
-            plant_dt=plant_dt, time=log['time'], state=log['measured'],
+            plant_dt=plant_dt, time=self._time[:n], state=log['state'],
             measured=log['measured'], setpoints=log['setpoints'], commands=log['commands'],
             status=log['status'], solve_time=log['solve_time'],
             active_constraints=log['active_constraints'], slack=log['slack'],
-            final_state=self._log['measured'][n] if n < self.rows else log['measured'][-1],
-            wall_time=wall_time)
+            final_state=final, wall_time=wall_time)
 
 
 def status_line(t: float, state: np.ndarray, setpoints: Setpoints) -> str:
@@ -343,6 +370,9 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                        help='lockstep simulated time, as fast as possible (default)')
     clock.add_argument('--real-time', dest='sim_time', action='store_false',
                        help='real time: the plant on a steady clock, controllers at 5 Hz')
+    parser.add_argument('--executor', choices=sorted(EXECUTORS), default='single',
+                        help='in-process executor: single (SingleThreadedExecutor, default) '
+                             'or events (rclpy.experimental.EventsExecutor)')
     parser.add_argument('--processes', action='store_true',
                         help='run the four nodes as child processes (DDS over loopback)')
     parser.add_argument('--namespace', default='/' + qos.NAMESPACE, help='node namespace')
@@ -394,7 +424,7 @@ class _Run:
         if self.steps is None:
             return False
         if self.args.sim_time:
-            return mission.complete_rows() >= self.steps
+            return mission.complete >= self.steps
         return wall_elapsed >= self.duration
 
     def status(self, mission: Mission, force: bool = False) -> None:
@@ -410,9 +440,7 @@ class _Run:
     def finish(self, mission: Mission, wall_time: float) -> None:
         if not self.args.quiet:
             print(file=sys.stderr)
-        rows = mission.complete_rows()
-        if self.steps is not None:
-            rows = min(rows, self.steps)
+        rows = mission.complete if self.steps is None else min(mission.complete, self.steps)
         if self.args.out is None or rows == 0:
             return
         trajectory = mission.trajectory(self.plant, self.params[PLANT_NODE]['integration_step'],
@@ -423,7 +451,7 @@ class _Run:
         print(f'wrote {rows} control instants to {self.args.out}', file=sys.stderr)
 
 
-def _spin(run: _Run, executor: SingleThreadedExecutor, mission: Mission) -> float:
+def _spin(run: _Run, executor: Executor, mission: Mission) -> float:
     start = time.monotonic()
     while rclpy.ok(context=mission.context) and not run.done(mission, time.monotonic() - start):
         executor.spin_once(timeout_sec=0.1)
@@ -436,35 +464,30 @@ def _spin(run: _Run, executor: SingleThreadedExecutor, mission: Mission) -> floa
 
 def compose(context: Context, params_file: os.PathLike, scenario: Scenario,
             sim_time: bool = True, plant: Optional[str] = None,
-            namespace: str = qos.NAMESPACE, capacity: int = 1024):
+            namespace: str = qos.NAMESPACE, capacity: int = 1024,
+            executor_kind: str = 'single'):
     """
-    Put the four nodes and a :class:`Mission` on one SingleThreadedExecutor (not spun).
+    Put the four nodes and a :class:`Mission` on one executor (not spun yet).
 
+    ``executor_kind`` names one of :data:`EXECUTORS`.
     In lockstep the mission publishes the set points of each instant from the
     plant's instant hook.  Returns (nodes by name incl. ``mission``, executor).
     """
     nodes = build_nodes(context, params_file, scenario, sim_time, plant, namespace)
     period = load_params(params_file)[node_name(AXES[0])]['control_period']
-    mission = Mission(scenario, period, capacity, sim_time, namespace=namespace,
-                      context=context)
-    controllers = [nodes[node_name(axis)] for axis in AXES]
-
-    def instant_hook(t: float) -> None:
-        # At t_k the controllers' last results are those of t_(k-1).
-        mission.record_results(round(t / period) - 1,
-                               {c.axis: c.last_result for c in controllers})
-        mission.publish_setpoints(t)
-
+    mission = Mission(scenario, period, capacity, sim_time, from_topics=not sim_time,
+                      namespace=namespace, context=context)
     if sim_time:
-        nodes[PLANT_NODE].add_instant_hook(instant_hook)
+        nodes[PLANT_NODE].add_instant_hook(functools.partial(
+            mission.on_instant, nodes[PLANT_NODE], [nodes[node_name(axis)] for axis in AXES]))
     nodes['mission'] = mission
-    executor = SingleThreadedExecutor(context=context)
+    executor = EXECUTORS[executor_kind](context=context)
     for node in nodes.values():
         executor.add_node(node)
     return nodes, executor
 
 
-def close(executor: SingleThreadedExecutor, nodes: Mapping[str, Node]) -> None:
+def close(executor: Executor, nodes: Mapping[str, Node]) -> None:
     """Shut the executor down and destroy the nodes (the composed.py teardown)."""
     executor.shutdown()
     for node in nodes.values():
@@ -473,32 +496,31 @@ def close(executor: SingleThreadedExecutor, nodes: Mapping[str, Node]) -> None:
 
 def fly(context: Context, params_file: os.PathLike, scenario: Scenario, steps: int,
         plant: Optional[str] = None, namespace: str = qos.NAMESPACE,
-        timeout: float = 120.0) -> Trajectory:
+        timeout: float = 120.0, executor_kind: str = 'single') -> Trajectory:
     """
     Fly ``steps`` control instants of ``scenario`` in lockstep in this process.
 
     The ROS counterpart of :func:`~auv_mpc_ros.core.simulation.simulate`;
     stops early (fewer rows) if ``timeout`` wall seconds pass first.
     """
-    nodes, executor = compose(context, params_file, scenario, True, plant, namespace,
-                              steps + 1)
+    nodes, spinner = compose(context, params_file, scenario, True, plant, namespace,
+                             steps + 1, executor_kind)
     mission: Mission = nodes['mission']
     plant_node: PlantSimulator = nodes[PLANT_NODE]
     try:
         start = time.monotonic()
-        while ((mission.complete_rows() < steps or plant_node.instant < steps)
-               and time.monotonic() - start < timeout):
-            executor.spin_once(timeout_sec=0.1)
+        spin_until(spinner, lambda: mission.complete >= steps, timeout)
         return mission.trajectory(plant_node.params['plant'], plant_node.plant.dt,
-                                  time.monotonic() - start, min(steps, mission.complete_rows()))
+                                  time.monotonic() - start, steps)
     finally:
-        close(executor, nodes)
+        close(spinner, nodes)
 
 
 def run_in_process(run: _Run, context: Context) -> float:
     """Run the four nodes and the mission on one executor here; return the wall time (s)."""
     nodes, executor = compose(context, run.params_file, run.scenario, run.args.sim_time,
-                              run.plant, run.args.namespace, (run.steps or 1024) + 1)
+                              run.plant, run.args.namespace, (run.steps or 1024) + 1,
+                              run.args.executor)
     wall_time = 0.0
     try:
         wall_time = _spin(run, executor, nodes['mission'])
@@ -508,12 +530,12 @@ def run_in_process(run: _Run, context: Context) -> float:
     return wall_time
 
 
-def child_command(name: str, run: _Run) -> List[str]:
+def child_command(name: str, run: _Run, params_file: os.PathLike) -> List[str]:
     """Return the command line of the child process that runs node ``name``."""
     overrides = node_overrides(run.scenario, run.args.sim_time, run.plant)[name]
     parameters = [item for p in overrides for item in ('-p', f'{p.name}:={_yaml(p.value)}')]
     return [sys.executable, '-m', *CHILD_COMMANDS[name], '--ros-args',
-            '--params-file', str(run.params_file), '-r', f'__ns:={run.args.namespace}',
+            '--params-file', str(params_file), '-r', f'__ns:={run.args.namespace}',
             *parameters]
 
 
@@ -538,18 +560,21 @@ def stop_children(children: Sequence[subprocess.Popen]) -> None:
 def run_processes(run: _Run, context: Context) -> float:
     """Run the four nodes as child processes, the mission here; return the wall time (s)."""
     mission = Mission(run.scenario, run.period, (run.steps or 1024) + 1, run.args.sim_time,
-                      follow_commands=run.args.sim_time, from_diagnostics=True,
-                      namespace=run.args.namespace, context=context)
+                      from_topics=True, namespace=run.args.namespace, context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(mission)
     children: List[subprocess.Popen] = []
     wall_time = 0.0
+    directory = tempfile.TemporaryDirectory()
     try:
+        params_file = write_namespaced_params(run.params_file,
+                                              Path(directory.name) / 'params.yaml')
         for name in CHILD_COMMANDS:
-            children.append(subprocess.Popen(child_command(name, run)))
+            children.append(subprocess.Popen(child_command(name, run, params_file)))
         wall_time = _spin(run, executor, mission)
     finally:
         stop_children(children)
+        directory.cleanup()
         run.finish(mission, wall_time)
         executor.shutdown()
         mission.destroy_node()

@@ -26,14 +26,15 @@ import argparse
 import math
 import os
 import sys
-import time
 from typing import Optional, Sequence
 
 from auv_mpc_ros.core.autopilot import AXES, node_name, SETPOINT_FIELDS
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.nodes import qos
+from auv_mpc_ros.nodes.params import spin_until
 import rclpy
 from rclpy.context import Context
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64
@@ -82,15 +83,11 @@ def publish_latched(name: str, value: float, namespace: str, match_timeout: floa
         publisher = node.create_publisher(Float64, qos.SETPOINT_TOPICS[AXIS_OF[name]],
                                           qos.SETPOINT_QOS)
         publisher.publish(Float64(data=value))
-        deadline = time.monotonic() + match_timeout
-        while publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
-        matched = publisher.get_subscription_count() > 0
+        matched = spin_until(executor, lambda: publisher.get_subscription_count() > 0,
+                             match_timeout)
         if matched:
-            publisher.wait_for_all_acked(rclpy.duration.Duration(seconds=match_timeout))
-        deadline = time.monotonic() + linger
-        while time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
+            publisher.wait_for_all_acked(Duration(seconds=match_timeout))
+        spin_until(executor, lambda: False, linger)  # late joiners get the latched sample
         return matched
     finally:
         executor.shutdown()

@@ -125,7 +125,9 @@ class ControllerNode(Node):
         result = self.controller.step(self.state, self.setpoint)
         self.last_result = result
         self._command_publisher.publish(Float64(data=result.input))
-        age = max(0.0, (self.get_clock().now().nanoseconds - self._state_stamp) / _NANOSECONDS)
+        # In lockstep the step runs on the state's arrival: the state is of this instant.
+        age = 0.0 if self.lockstep else max(
+            0.0, (self.get_clock().now().nanoseconds - self._state_stamp) / _NANOSECONDS)
         level = _LEVELS[result.status]
         messages = [result.message or result.status.name.lower()]
         if age > STALE_PERIODS * self.control_period:

@@ -19,12 +19,16 @@ The numbers themselves live in ``config/auv_mpc.yaml`` (read through
 :mod:`auv_mpc_ros.core.config`); this table only says what each parameter
 means, which values rclpy may accept and whether a change needs a restart.
 The few parameters of the ROS layer itself (``lockstep`` and friends) are not
-in the params file; their defaults are in :data:`ROS_LAYER_DEFAULTS`.
+in the params file; their defaults are in :data:`ROS_LAYER_DEFAULTS`.  Also here:
+the helpers that run the nodes (:func:`run_node`, :func:`spin_until`).
 """
 
 from dataclasses import dataclass
 import math
+import os
+from pathlib import Path
 import sys
+import time
 from typing import Any, Callable, Dict, Mapping, Optional
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
@@ -33,14 +37,12 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+import yaml
 
 PLANT_NODE = 'plant_simulator'
-_TYPES = {bool: Parameter.Type.BOOL, int: Parameter.Type.INTEGER,
-          float: Parameter.Type.DOUBLE, str: Parameter.Type.STRING,
-          list: Parameter.Type.STRING_ARRAY}
 _ANGLE = 2.0 * math.pi
 
 
@@ -62,11 +64,11 @@ class ParamSpec:
     high: Optional[float] = None
     read_only: bool = False
 
-    def descriptor(self, name: str) -> ParameterDescriptor:
-        """Return the rclpy descriptor of parameter ``name``."""
-        descriptor = ParameterDescriptor(name=name, type=_TYPES[self.kind].value,
-                                         description=self.description,
-                                         read_only=self.read_only)
+    def descriptor(self, name: str, default: Any) -> ParameterDescriptor:
+        """Return the rclpy descriptor of parameter ``name`` whose default is ``default``."""
+        descriptor = ParameterDescriptor(
+            name=name, type=Parameter.Type.from_parameter_value(default).value,
+            description=self.description, read_only=self.read_only)
         if self.kind is float and self.low is not None:
             descriptor.floating_point_range = [
                 FloatingPointRange(from_value=float(self.low), to_value=float(self.high),
@@ -81,6 +83,7 @@ def _ro(kind: type, description: str, low=None, high=None) -> ParamSpec:
     return ParamSpec(kind, description, low, high, read_only=True)
 
 
+_UNDESCRIBED = 'see config/auv_mpc.yaml'
 _LOCKSTEP = 'sim-time lockstep: step on each control instant published by the plant ' \
     '(controllers step on odometry arrival instead of their timer)'
 
@@ -108,6 +111,8 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
     'noise.linear_velocity_std': _ro(float, 'body velocity noise std (m/s)', 0.0, 10.0),
     'noise.angular_velocity_std': _ro(float, 'body rate noise std (rad/s)', 0.0, 10.0),
     'hydrodynamic_scale': _ro(float, 'factor on every hydrodynamic coefficient', 0.1, 10.0),
+    'net_buoyancy': _ro(float, 'buoyancy minus weight of remus100 (N); 0 = neutral trim',
+                        -100.0, 100.0),
     'lockstep': _ro(bool, _LOCKSTEP + '; the plant publishes /clock'),
     'control_period': _ro(float, 'lockstep: simulated time between control instants (s); '
                           "must equal the controllers' control_period", 0.01, 10.0),
@@ -119,6 +124,8 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
 
 _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
     'control_period': _ro(float, 'MPC sample time Ts and timer period (s)', 0.01, 10.0),
+    'model.actuator_time_constant': _ro(float, 'actuator lag in the MPC model (s); 0 = none',
+                                        0.0, 10.0),
     'mpc.laguerre_pole': _ro(float, 'discrete Laguerre pole a, 0 <= a < 1', 0.0, 0.99),
     'mpc.laguerre_terms': _ro(int, 'number N of Laguerre terms', 1, 50),
     'mpc.prediction_horizon': _ro(int, 'prediction horizon Np (samples)', 1, 1000),
@@ -151,8 +158,14 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
         'setpoint.min': ParamSpec(float, 'lowest accepted speed set point (m/s)', 0.0, 5.0),
         'setpoint.max': ParamSpec(float, 'highest accepted speed set point (m/s)', 0.0, 5.0),
     },
-    'steering': dict(_FIN_LIMITS),
+    'steering': {
+        'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
+                            '(its linearisation at 1.54 m/s)'),
+        **_FIN_LIMITS,
+    },
     'depth': {
+        'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
+                            '(its linearisation at 1.54 m/s)'),
         **_FIN_LIMITS,
         'limits.pitch_max': ParamSpec(float, 'pitch limit over the horizon (rad)', 0.01, 1.5),
         'limits.depth_min': ParamSpec(float, 'shallowest depth over the horizon (m)',
@@ -198,18 +211,22 @@ def declare_parameters(node: Node, table_name: str) -> Dict[str, Any]:
 
     Defaults come from the installed params file (then :data:`ROS_LAYER_DEFAULTS`);
     overrides (``--params-file``, ``-p``, ``parameter_overrides``) are checked
-    by rclpy against the descriptors.  Raises :class:`ParameterError` naming
-    the parameter when a value is out of range or of the wrong type.
+    by rclpy against the descriptors.  A params-file entry the table does not
+    describe yet is declared read-only with its type only.  Raises
+    :class:`ParameterError` naming the parameter when a value is out of range
+    or of the wrong type.
     """
     defaults = {**ROS_LAYER_DEFAULTS[table_name], **load_params()[table_name]}
+    specs = node_specs(table_name)
     values = {}
-    for name, spec in node_specs(table_name).items():
+    for name in {**specs, **defaults}:
         if name not in defaults:
             raise ParameterError(f'parameter {name!r} of {table_name} has no default in the '
                                  'params file')
+        spec = specs.get(name) or ParamSpec(type(defaults[name]), _UNDESCRIBED, read_only=True)
         try:
             values[name] = node.declare_parameter(
-                name, defaults[name], spec.descriptor(name)).value
+                name, defaults[name], spec.descriptor(name, defaults[name])).value
         except (InvalidParameterTypeException, InvalidParameterValueException) as error:
             raise ParameterError(f'parameter {name!r}: {error}') from None
     return values
@@ -268,3 +285,29 @@ def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def spin_until(executor: Executor, predicate: Callable[[], bool], timeout: float) -> bool:
+    """Spin ``executor`` until ``predicate()`` holds or ``timeout`` wall seconds pass."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        executor.spin_once(timeout_sec=0.02)
+    return True
+
+
+def write_namespaced_params(source: os.PathLike, target: os.PathLike) -> Path:
+    """
+    Rewrite the params file ``source`` to ``target`` with node keys ``/**/<node>``.
+
+    rcl matches a params-file key against the fully qualified node name, so
+    the plain ``depth_controller:`` keys of ``config/auv_mpc.yaml`` do not reach
+    nodes in the ``/auv`` namespace; ``/**/depth_controller:`` reaches them in
+    any namespace.  Returns ``target``.
+    """
+    document = {f'/**/{node.rsplit("/", 1)[-1]}': {'ros__parameters': params}
+                for node, params in load_params(source).items()}
+    target = Path(target)
+    target.write_text(yaml.safe_dump(document, sort_keys=False))
+    return target

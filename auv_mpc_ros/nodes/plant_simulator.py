@@ -104,6 +104,7 @@ class PlantSimulator(Node):
                                  stern_plane=state.stern_plane)
         self.rejected_commands = 0
         self.instant = 0
+        self.instant_state = self.instant_measured = None
         self._hooks: List[Callable[[float], None]] = []
         self._variances = {'position_variance': self.params['noise.position_std'] ** 2,
                            'angle_variance': self.params['noise.angle_std'] ** 2,
@@ -139,7 +140,12 @@ class PlantSimulator(Node):
         return self.plant.time
 
     def add_instant_hook(self, hook: Callable[[float], None]) -> None:
-        """Call ``hook(t_k)`` at each lockstep instant before the state of t_k is published."""
+        """
+        Call ``hook(t_k)`` at each lockstep instant before the state of t_k is measured.
+
+        When it runs, :attr:`commands`, :attr:`instant_state` and
+        :attr:`instant_measured` are still those of t_(k-1).
+        """
         self._hooks.append(hook)
 
     def _publish(self, stamp, measured) -> None:
@@ -163,7 +169,9 @@ class PlantSimulator(Node):
         for hook in self._hooks:
             hook(t)
         stamp = conversions.time_message(round(t * _NANOSECONDS))
-        measured = self.plant.measure()
+        #: True and measured state of the current instant.
+        self.instant_state = self.plant.state
+        self.instant_measured = measured = self.plant.measure()
         self._instant_messages = (
             ClockMessage(clock=stamp),
             conversions.state_to_odometry(measured, stamp, **self._variances),

@@ -1,0 +1,177 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Node parameters: the shipped params file, descriptors, live tuning, bad params files."""
+
+import itertools
+import os
+import subprocess
+import sys
+
+from auv_mpc_ros.core.autopilot import AXES, node_name
+from auv_mpc_ros.core.config import default_params_file, load_params
+from auv_mpc_ros.nodes.controller_node import ControllerNode
+from auv_mpc_ros.nodes.params import node_specs, ParameterError, PLANT_NODE, \
+    ROS_LAYER_DEFAULTS, write_namespaced_params
+from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
+import pytest
+import rclpy
+from rclpy.parameter import Parameter
+import yaml
+
+_namespaces = itertools.count()
+
+
+@pytest.fixture
+def context():
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    try:
+        yield context
+    finally:
+        rclpy.shutdown(context=context)
+
+
+def namespace() -> str:
+    return f'/test_params_{os.getpid()}_{next(_namespaces)}'
+
+
+def make_node(context, name: str, **kwargs):
+    if name == PLANT_NODE:
+        return PlantSimulator(namespace=namespace(), context=context, **kwargs)
+    return ControllerNode(name.split('_')[0], namespace=namespace(), context=context, **kwargs)
+
+
+NODES = [PLANT_NODE] + [node_name(axis) for axis in AXES]
+
+
+def test_table_covers_the_params_file():
+    params = load_params()
+    for node in NODES:
+        specs = node_specs(node)
+        assert set(params[node]) | set(ROS_LAYER_DEFAULTS[node]) == set(specs), node
+        for name, value in params[node].items():
+            spec = specs[name]
+            assert type(value) is spec.kind, (node, name, value)
+            if spec.low is not None:
+                assert spec.low <= value <= spec.high, (node, name, value)
+
+
+@pytest.mark.parametrize('name', NODES)
+def test_shipped_params_file_loads(context, tmp_path, name):
+    path = write_namespaced_params(default_params_file(), tmp_path / 'params.yaml')
+    node = make_node(context, name, cli_args=['--ros-args', '--params-file', str(path)])
+    try:
+        expected = load_params()[name]
+        for key, value in expected.items():
+            assert node.get_parameter(key).value == value, key
+        descriptor = node.describe_parameter('limits.input_max' if name != PLANT_NODE
+                                             else 'integration_step')
+        assert descriptor.description
+        assert descriptor.floating_point_range
+    finally:
+        node.destroy_node()
+
+
+@pytest.mark.parametrize('key', ['/**/depth_controller', 'depth_controller'])
+def test_params_file_values_reach_a_namespaced_node(context, tmp_path, key):
+    # rcl matches keys against the full node name: a plain key needs the /**/ rewrite.
+    path = tmp_path / 'params.yaml'
+    path.write_text(yaml.safe_dump(
+        {key: {'ros__parameters': {'mpc': {'output_weight': 2.5}}}}))
+    if not key.startswith('/'):
+        path = write_namespaced_params(path, tmp_path / 'namespaced.yaml')
+    node = make_node(context, 'depth_controller',
+                     cli_args=['--ros-args', '--params-file', str(path)])
+    try:
+        assert node.get_parameter('mpc.output_weight').value == 2.5
+        assert node.controller.controller.settings.output_weight == 2.5
+    finally:
+        node.destroy_node()
+
+
+@pytest.mark.parametrize('name, value, reason', [
+    ('mpc.output_weight', -1.0, 'range'),          # below the descriptor range
+    ('limits.input_max', 2.0, 'range'),            # above the fin range
+    ('mpc.output_weight', 5, 'type'),              # int for a double: no coercion
+    ('control_period', 0.1, 'read-only'),          # needs a restart
+    ('limits.input_min', 0.3, 'input'),            # cross-field: min above max
+])
+def test_set_parameters_rejects(context, name, value, reason):
+    node = make_node(context, 'steering_controller')
+    try:
+        before = node.get_parameter(name).value
+        controller = node.controller
+        result = node.set_parameters([Parameter(name, value=value)])[0]
+        assert not result.successful
+        assert result.reason
+        assert node.get_parameter(name).value == before
+        assert node.controller is controller
+    finally:
+        node.destroy_node()
+
+
+def test_setpoint_bounds_cross_check(context):
+    node = make_node(context, 'depth_controller')
+    try:
+        result = node.set_parameters([Parameter('setpoint.min', value=150.0)])[0]
+        assert not result.successful and 'setpoint.min' in result.reason
+    finally:
+        node.destroy_node()
+
+
+def test_live_tuning_rebuilds_the_controller_bumplessly(context):
+    node = make_node(context, 'depth_controller')
+    try:
+        node.controller.controller.reset(0.05)
+        old = node.controller
+        result = node.set_parameters([Parameter('mpc.input_rate_weight', value=3.0),
+                                      Parameter('setpoint.max', value=50.0)])
+        assert all(r.successful for r in result)
+        assert node.controller is not old
+        assert node.controller.controller.settings.input_rate_weight == 3.0
+        assert node.controller.setpoint_range == (0.0, 50.0)
+        assert node.controller.controller.previous_input == 0.05
+        assert node.params['mpc.input_rate_weight'] == 3.0
+    finally:
+        node.destroy_node()
+
+
+def test_bad_override_raises_parameter_error_naming_it(context):
+    with pytest.raises(ParameterError, match='limits.input_rate_max'):
+        make_node(context, 'speed_controller',
+                  parameter_overrides=[Parameter('limits.input_rate_max', value=-1.0)])
+    with pytest.raises(ParameterError, match='plant'):
+        make_node(context, PLANT_NODE, parameter_overrides=[Parameter('plant', value='boat')])
+
+
+@pytest.mark.parametrize('module, section, parameters, named', [
+    (['auv_mpc_ros.nodes.controller_node', 'depth'], 'depth_controller',
+     {'limits': {'input_max': 5.0}}, 'limits.input_max'),
+    (['auv_mpc_ros.nodes.controller_node', 'speed'], 'speed_controller',
+     {'mpc': {'laguerre_terms': 5.0}}, 'mpc.laguerre_terms'),
+    (['auv_mpc_ros.nodes.plant_simulator'], PLANT_NODE, {'plant': 'boat'}, 'plant'),
+])
+def test_invalid_params_file_exits_with_one_line(tmp_path, module, section, parameters,
+                                                 named):
+    path = tmp_path / 'bad.yaml'
+    path.write_text(yaml.safe_dump({f'/**/{section}': {'ros__parameters': parameters}}))
+    process = subprocess.run(
+        [sys.executable, '-m', *module, '--ros-args', '--params-file', str(path),
+         '-r', f'__ns:={namespace()}'],
+        capture_output=True, text=True, timeout=30)
+    assert process.returncode == 1
+    lines = process.stderr.strip().splitlines()
+    assert len(lines) == 1, process.stderr
+    assert named in lines[0] and 'Traceback' not in process.stderr
