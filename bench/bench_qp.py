@@ -28,11 +28,10 @@ import importlib.util
 import statistics
 import time
 
-import numpy as np
-
 from auv_mpc_ros.core import controller as controller_module
-from auv_mpc_ros.core.autopilot import controller_from_params
-from auv_mpc_ros.core.config import node_params
+from auv_mpc_ros.core.autopilot import controller_from_params, match_plant
+from auv_mpc_ros.core.config import load_params
+import numpy as np
 
 INFINITY = 1e30
 
@@ -48,7 +47,8 @@ def record_depth_qps(steps: int = 1000):
 
     controller_module.daqp.solve = recording_solve
     try:
-        controller = controller_from_params('depth', node_params('depth_controller'))
+        params = match_plant(load_params(), 'linear')['depth_controller']
+        controller = controller_from_params('depth', params)
         model = controller.model.discretise(controller.settings.sample_time)
         x = np.zeros(model.n_states)
         for _ in range(steps):
@@ -106,11 +106,13 @@ def solve_proxqp(H, f, A, bupper, blower):
 
 SOLVERS = {'daqp': solve_daqp, 'quadprog': solve_quadprog, 'osqp': solve_osqp,
            'proxqp': solve_proxqp}
+#: First-order solvers need thousands of iterations here: time them on fewer problems.
+SUBSAMPLE = {'osqp': 10, 'proxqp': 10}
 MODULES = {'daqp': 'daqp', 'quadprog': 'quadprog', 'osqp': 'osqp', 'proxqp': 'proxsuite'}
 
 
 def unwhiten(problem, U, n_slack):
-    """The same QP in the raw variables [eps; eta] (Hessian blockdiag(penalties, Omega))."""
+    """Write the same QP in the raw variables [eps; eta] (Hessian blockdiag(penalties, Omega))."""
     H, f, A, bupper, blower = problem
     T = np.eye(H.shape[0])
     T[n_slack:, n_slack:] = U  # z = T [eps; eta]
@@ -136,7 +138,8 @@ def main(sample_every: int = 5) -> None:
                 print(f'{name:10s} (not installed)')
                 continue
             times, errors, failures = [], [], 0
-            for problem, ref in zip(problems, reference):
+            every = SUBSAMPLE.get(name, 1)
+            for problem, ref in zip(problems[::every], reference[::every]):
                 candidate = transform(problem)
                 start = time.perf_counter()
                 try:

@@ -16,15 +16,14 @@
 
 import math
 
-import numpy as np
-import pytest
-
 from auv_mpc_ros.core.autopilot import (
-    AXES, Autopilot, build_axis_controller, COMMAND_FIELDS, match_plant, node_name)
+    Autopilot, AXES, build_axis_controller, COMMAND_FIELDS, match_plant, node_name)
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.controller import StepStatus
 from auv_mpc_ros.core.models import depth_model
 from auv_mpc_ros.core.vehicle import Commands, Setpoints, VehicleState
+import numpy as np
+import pytest
 
 PARAMS = load_params()
 
@@ -80,7 +79,8 @@ def test_match_plant_flies_each_plant_with_its_own_model():
 
 
 def test_setpoint_ranges_come_from_the_params_file():
-    assert build_axis_controller('depth', PARAMS['depth_controller']).setpoint_range == (0.0, 100.0)
+    depth = build_axis_controller('depth', PARAMS['depth_controller'])
+    assert depth.setpoint_range == (0.0, 100.0)
     assert build_axis_controller('speed', PARAMS['speed_controller']).setpoint_range == (0.0, 2.5)
     heading = build_axis_controller('steering', PARAMS['steering_controller'])
     assert heading.setpoint_range == (-math.inf, math.inf)

@@ -16,15 +16,14 @@
 
 import math
 
-import numpy as np
-import pytest
-
 from auv_mpc_ros.core import controller as controller_module
 from auv_mpc_ros.core.autopilot import controller_from_params, match_plant, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.controller import (
     Controller, InputLimits, MpcSettings, StateLimit, StepStatus, wrap_angle)
 from auv_mpc_ros.core.models import depth_model, steering_model
+import numpy as np
+import pytest
 
 # The paper's models with instantaneous fins (the ``linear`` plant's controllers).
 PARAMS = match_plant(load_params(), 'linear')
@@ -115,7 +114,8 @@ def test_heading_error_is_wrapped_across_plus_minus_pi():
     far = controller.step([0.0, 0.0, 0.0], 0.1)
     # 0.1 rad the short way round (from +pi-0.05 to -pi+0.05): same push as a 0.1 rad step.
     assert math.isclose(near.input, far.input, rel_tol=1e-6)
-    states, _, _ = run(axis_controller('steering'), -math.pi + 0.05, 200, x0=[0, 0, math.pi - 0.05])
+    start = [0.0, 0.0, math.pi - 0.05]
+    states, _, _ = run(axis_controller('steering'), -math.pi + 0.05, 200, x0=start)
     assert abs(wrap_angle(states[-1, 2] - (-math.pi + 0.05))) < 1e-3
     assert np.abs(states[:, 2] - states[0, 2]).max() < 0.2  # never turned the long way
 

@@ -14,16 +14,15 @@
 
 """Laguerre MPC design against analytic and independent references."""
 
-import numpy as np
-import pytest
-from scipy.integrate import quad_vec
-from scipy.linalg import expm, solve_continuous_are, solve_discrete_are
-
 from auv_mpc_ros.core.autopilot import AXES, controller_from_params, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.design import design_continuous, design_discrete, DesignForm
 from auv_mpc_ros.core.models import (
     augment_continuous, augment_discrete, depth_model, speed_model, steering_model)
+import numpy as np
+import pytest
+from scipy.integrate import quad_vec
+from scipy.linalg import expm, solve_continuous_are, solve_discrete_are
 
 TS = 0.2
 MODELS = {
@@ -148,9 +147,9 @@ def test_depth_omega_is_ill_conditioned_yet_the_gain_is_accurate():
 
 
 @pytest.mark.parametrize('kwargs, message', [
-    (dict(pole=1.0, terms=5, horizon=50, R=1.0), 'pole'),
-    (dict(pole=0.5, terms=5, horizon=0, R=1.0), 'horizon'),
-    (dict(pole=0.5, terms=5, horizon=50, R=0.0), 'weight'),
+    ({'pole': 1.0, 'terms': 5, 'horizon': 50, 'R': 1.0}, 'pole'),
+    ({'pole': 0.5, 'terms': 5, 'horizon': 0, 'R': 1.0}, 'horizon'),
+    ({'pole': 0.5, 'terms': 5, 'horizon': 50, 'R': 0.0}, 'weight'),
 ])
 def test_bad_design_parameters_raise_value_error(kwargs, message):
     with pytest.raises(ValueError, match=message):

@@ -14,12 +14,11 @@
 
 """Laguerre networks: orthonormality and the pulse special case."""
 
+from auv_mpc_ros.core.laguerre import (
+    continuous_laguerre, discrete_laguerre, discrete_laguerre_sequence)
 import numpy as np
 import pytest
 from scipy.linalg import expm, solve_continuous_lyapunov
-
-from auv_mpc_ros.core.laguerre import (
-    continuous_laguerre, discrete_laguerre, discrete_laguerre_sequence)
 
 
 @pytest.mark.parametrize('pole', [0.0, 0.3, 0.8])

@@ -14,13 +14,12 @@
 
 """The paper's subsystem models: numbers, structure, discretisation, augmentation."""
 
-import numpy as np
-import pytest
-from scipy.linalg import eigvals, expm
-
 from auv_mpc_ros.core.models import (
     augment_continuous, augment_discrete, depth_model, LinearModel, speed_model,
     steering_model, zoh)
+import numpy as np
+import pytest
+from scipy.linalg import eigvals, expm
 
 
 def test_depth_model_is_open_loop_unstable_with_the_documented_eigenvalues():
@@ -69,7 +68,7 @@ def test_select_refuses_to_drop_a_state_that_feeds_the_output():
         depth_model().select(['w', 'q', 'z'])
 
 
-@pytest.mark.parametrize('bad', [dict(mass=0.0), dict(damping=-1.0), dict(thrust_deduction=1.0)])
+@pytest.mark.parametrize('bad', [{'mass': 0.0}, {'damping': -1.0}, {'thrust_deduction': 1.0}])
 def test_speed_model_rejects_unphysical_parameters(bad):
     with pytest.raises(ValueError):
         speed_model(**bad)

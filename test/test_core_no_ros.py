@@ -25,7 +25,7 @@ ROS_MODULES = ('rclpy', 'rosidl_runtime_py', 'std_msgs', 'nav_msgs', 'geometry_m
                'rosgraph_msgs', 'diagnostic_msgs', 'ament_index_python', 'rcl_interfaces',
                'builtin_interfaces')
 
-SCRIPT = '''
+SCRIPT = """
 import importlib, importlib.abc, pkgutil, sys
 
 class BlockRos(importlib.abc.MetaPathFinder):
@@ -45,7 +45,7 @@ from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
 commands, _ = Autopilot.from_params(load_params()).step(VehicleState(u=1.5), Setpoints(1.5, 0, 5))
 assert not any(m.split('.')[0] in {blocked!r} for m in sys.modules)
 print(len(names), 'core modules imported without ROS')
-'''
+"""
 
 
 def test_core_never_imports_ros():

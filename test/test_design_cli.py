@@ -16,12 +16,11 @@
 
 import json
 
-import numpy as np
-
 from auv_mpc_ros.core.autopilot import AXES, controller_from_params, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.report import design_report
 from auv_mpc_ros.design_cli import main
+import numpy as np
 
 
 def test_report_holds_the_gains_and_eigenvalues_the_controllers_use():

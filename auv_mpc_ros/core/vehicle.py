@@ -111,7 +111,7 @@ class Plant(Protocol):
 
     @property
     def state(self) -> VehicleState:
-        """True state now."""
+        """Return the true state now."""
 
     def reset(self, initial: VehicleState) -> None:
         """Restart at ``initial`` with time 0 and the noise generator re-seeded."""
