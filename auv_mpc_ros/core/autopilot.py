@@ -23,6 +23,7 @@ command.  The same objects drive the headless simulator and the ROS nodes.
 from dataclasses import dataclass
 from functools import lru_cache
 import math
+from operator import attrgetter
 from typing import Any, Callable, Dict, Mapping, Optional, Tuple
 
 import numpy as np
@@ -133,16 +134,18 @@ class AxisController:
         self.setpoint_field = SETPOINT_FIELDS[axis]
         self.controller = controller
         self.setpoint_range = setpoint_range
-        self._fields = tuple(VEHICLE_FIELDS[name] for name in controller.model.state_names)
+        # Reads the model state and the actuator position in one call (a hot path).
+        self._read = attrgetter(*(VEHICLE_FIELDS[name] for name in controller.model.state_names),
+                                self.command_field)
 
     def model_state(self, state: VehicleState) -> np.ndarray:
         """Read the subsystem model state (model units) from the vehicle state."""
-        return np.array([getattr(state, name) for name in self._fields])
+        return np.array(self._read(state)[:-1])
 
     def step(self, state: VehicleState, setpoint: float) -> StepResult:
         """Command (input unit) for the coming control period from the measured state."""
-        return self.controller.step(self.model_state(state), setpoint,
-                                    applied_input=getattr(state, self.command_field))
+        values = self._read(state)
+        return self.controller.step(values[:-1], setpoint, applied_input=values[-1])
 
     def reset(self, previous_input: Optional[float] = None) -> None:
         """Forget the memory; the next step starts bumpless from the actuator position."""
@@ -226,10 +229,12 @@ class Autopilot:
     def step(self, state: VehicleState,
              setpoints: Setpoints) -> Tuple[Commands, Dict[str, StepResult]]:
         """Commands for the coming control period and each axis' step result."""
-        results = {axis: controller.step(state, getattr(setpoints, controller.setpoint_field))
-                   for axis, controller in self.controllers.items()}
-        commands = Commands(**{COMMAND_FIELDS[axis]: result.input
-                               for axis, result in results.items()})
+        controllers = self.controllers
+        results = {'speed': controllers['speed'].step(state, setpoints.speed),
+                   'steering': controllers['steering'].step(state, setpoints.heading),
+                   'depth': controllers['depth'].step(state, setpoints.depth)}
+        commands = Commands(thrust=results['speed'].input, rudder=results['steering'].input,
+                            stern_plane=results['depth'].input)
         return commands, results
 
     def reset(self) -> None:

@@ -234,7 +234,9 @@ class Controller:
         # h - G eta = h0 + (H + G [E 0 0]) [x; x_m; u_prev] (negative where violated).
         eta_context = np.zeros((terms, context))
         eta_context[:, :n] = design.eta_gain
-        self._violation = self._H + self._G @ eta_context
+        # One product gives the unconstrained move -K_mpc x (row 0) and every margin.
+        self._step_matrix = np.vstack([-(design.L0 @ eta_context)[None, :],
+                                       self._H + self._G @ eta_context])
         self._context = np.zeros(context)
         slack_of_row = np.concatenate(slack_of_row)
         # Whitened QP in z = [eps; xi] with xi = U eta (so the Hessian is the identity).
@@ -252,6 +254,7 @@ class Controller:
         self._qp_blower = np.concatenate([np.zeros(n_slack),
                                           np.full(self._G.shape[0], -_INFINITY)])
         self._n_slack = n_slack
+        self._omega_factor_inverse = solve_triangular(U, np.eye(terms))
 
     def reset(self, previous_input: Optional[float] = None) -> None:
         """
@@ -295,7 +298,7 @@ class Controller:
             bumpless start (ignored otherwise).
         """
         start = time.perf_counter()
-        state = np.asarray(state, dtype=float)
+        state = np.array(state, dtype=float)
         limits = self.limits
         if self._previous_input is None:
             fallback = applied_input if applied_input is not None and math.isfinite(
@@ -306,22 +309,27 @@ class Controller:
                 or not math.isfinite(setpoint):
             return StepResult(u_prev, StepStatus.FALLBACK, solve_time=time.perf_counter() - start,
                               message='non-finite state or set point: input held')
-        x = self.augmented_state(state, setpoint)
         context = self._context
-        n = x.size
-        context[:n], context[n:-1], context[-1] = x, state, u_prev
-        eta = -self.design.eta_gain @ x
+        n = state.size + 1
+        context[:n] = self.augmented_state(state, setpoint)
+        context[n:-1] = state
+        context[-1] = u_prev
+        moves = self._step_matrix @ context
+        delta_u = moves[0]
         status, active, slack, message = StepStatus.UNCONSTRAINED, 0, 0.0, ''
-        if (self._violation @ context + self._h0).min() < -_FEASIBILITY_TOLERANCE:
-            solution = self._solve_qp(x, self._h0 + self._H @ context)
+        margins = moves[1:]
+        margins += self._h0
+        if margins.min() < -_FEASIBILITY_TOLERANCE:
+            solution = self._solve_qp(context[:n], self._h0 + self._H @ context)
             if solution is None:
                 status, message = StepStatus.FALLBACK, 'QP solver failed: saturated law used'
             else:
                 eta, active, slack = solution
+                delta_u = self.design.L0 @ eta
                 status = StepStatus.CONSTRAINED
                 if slack > 1e-6:
                     message = f'state limit softened by {slack:.3g}'
-        delta_u = min(max(float(self.design.L0 @ eta), -limits.rate), limits.rate)
+        delta_u = min(max(float(delta_u), -limits.rate), limits.rate)
         u = min(max(u_prev + delta_u, limits.lower), limits.upper)
         self._previous_state = state
         self._previous_input = u
@@ -341,5 +349,5 @@ class Controller:
         active = np.asarray(info['lam']) != 0.0
         self._sense = active.astype(np.int32)
         slack = z[:self._n_slack]
-        eta = solve_triangular(self.design.omega_factor, z[self._n_slack:])
+        eta = self._omega_factor_inverse @ z[self._n_slack:]
         return eta, int(active.sum()), float(slack.max()) if slack.size else 0.0
