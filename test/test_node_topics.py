@@ -1,0 +1,287 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Each node alone on its topics: rates on its clock, lockstep protocol, latching, bad input."""
+
+import itertools
+import math
+import os
+import subprocess
+import sys
+from types import SimpleNamespace
+
+from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.plants import initial_state, make_plant
+from auv_mpc_ros.core.vehicle import Commands, VehicleState
+from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.controller_node import ControllerNode
+from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
+from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
+from auv_mpc_ros.setpoint_cli import main as setpoint_main
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from nav_msgs.msg import Odometry
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+_namespaces = itertools.count()
+NS = 1_000_000_000
+
+
+@pytest.fixture
+def ros():
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    executor = SingleThreadedExecutor(context=context)
+    nodes = []
+    namespace = f'/test_topics_{os.getpid()}_{next(_namespaces)}'
+
+    def add(node):
+        nodes.append(node)
+        executor.add_node(node)
+        return node
+
+    try:
+        yield SimpleNamespace(context=context, executor=executor, add=add, ns=namespace,
+                              spin=lambda predicate, timeout=10.0: spin_until(
+                                  executor, predicate, timeout))
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.shutdown(context=context)
+
+
+class Probe:
+    """A test node: publishers and recording subscriptions on the AUV topics."""
+
+    def __init__(self, ros):
+        self.node = ros.add(rclpy.create_node('probe', namespace=ros.ns, context=ros.context))
+        self.received = {}
+        node = self.node
+        self.clock = node.create_publisher(Clock, qos.CLOCK_TOPIC, qos.CLOCK_QOS)
+        self.odom = node.create_publisher(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS)
+        self.actuators = node.create_publisher(JointState, qos.ACTUATORS_TOPIC, qos.STATE_QOS)
+        self.setpoints = {axis: node.create_publisher(Float64, topic, qos.SETPOINT_QOS)
+                          for axis, topic in qos.SETPOINT_TOPICS.items()}
+        self.commands = {axis: node.create_publisher(Float64, topic, qos.COMMAND_QOS)
+                         for axis, topic in qos.COMMAND_TOPICS.items()}
+
+    def record(self, message_type, topic, qos_profile, callback=None):
+        log = self.received.setdefault(topic, [])
+
+        def on_message(message):
+            log.append(message)
+            if callback is not None:
+                callback(message)
+
+        self.node.create_subscription(message_type, topic, on_message, qos_profile)
+        return log
+
+    def publish_state(self, state: VehicleState, nanoseconds: int) -> None:
+        stamp = conversions.time_message(nanoseconds)
+        self.odom.publish(conversions.state_to_odometry(state, stamp))
+        self.actuators.publish(conversions.actuators_message(state, stamp))
+
+
+def controller(ros, axis, **overrides):
+    return ros.add(ControllerNode(axis, namespace=ros.ns, context=ros.context,
+                                  parameter_overrides=[Parameter(name, value=value)
+                                                       for name, value in overrides.items()]))
+
+
+def plant(ros, **overrides):
+    overrides = {'plant': 'linear', **overrides}
+    return ros.add(PlantSimulator(namespace=ros.ns, context=ros.context,
+                                  parameter_overrides=[Parameter(name, value=value)
+                                                       for name, value in overrides.items()]))
+
+
+def test_controller_publishes_at_5_hz_on_its_sim_clock(ros):
+    probe = Probe(ros)
+    commands = probe.record(Float64, qos.COMMAND_TOPICS['depth'], qos.COMMAND_QOS)
+    diagnostics = probe.record(DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
+    node = controller(ros, 'depth', use_sim_time=True)
+    probe.setpoints['depth'].publish(Float64(data=10.0))
+    assert ros.spin(lambda: node.setpoint == 10.0)
+    for k in range(41):  # /clock every 0.05 s for 2 s, a fresh state at each tick
+        t = k * NS // 20
+        probe.clock.publish(Clock(clock=conversions.time_message(t)))
+        probe.publish_state(VehicleState(u=1.54), t)
+        assert ros.spin(lambda: node.get_clock().now().nanoseconds == t
+                        and node.state is not None and node._state_stamp == t)
+    ros.spin(lambda: len(commands) >= 10, timeout=2.0)
+    ros.spin(lambda: False, timeout=0.2)  # nothing more may come
+    stamps = sorted({conversions.nanoseconds(d.header.stamp) for d in diagnostics
+                     if d.status[0].name.endswith('depth_controller')})
+    assert len(commands) == 10
+    assert stamps == [k * NS // 5 for k in range(1, 11)]
+    assert all(d.status[0].level == DiagnosticStatus.OK for d in diagnostics)
+
+
+def test_lockstep_controller_steps_once_per_complete_instant(ros):
+    probe = Probe(ros)
+    commands = probe.record(Float64, qos.COMMAND_TOPICS['speed'], qos.COMMAND_QOS)
+    node = controller(ros, 'speed', lockstep=True)
+    assert node.timer is None
+    probe.setpoints['speed'].publish(Float64(data=1.2))
+    assert ros.spin(lambda: node.setpoint == 1.2)
+    state = VehicleState(u=1.54, thrust=4.0)
+    probe.publish_state(state, 0)
+    assert ros.spin(lambda: len(commands) == 1)
+    probe.publish_state(state, 0)  # the plant repeating an instant it waits on
+    probe.odom.publish(conversions.state_to_odometry(state, conversions.time_message(NS // 5)))
+    ros.spin(lambda: False, timeout=0.3)
+    assert len(commands) == 1  # a repeat, then half of the next instant
+    probe.actuators.publish(conversions.actuators_message(state, conversions.time_message(
+        NS // 5)))
+    assert ros.spin(lambda: len(commands) == 2)
+    # The first command moves bumplessly from the actuator's 4 N by at most the rate limit.
+    assert abs(commands[0].data - 4.0) <= node.params['limits.input_rate_max']
+
+
+def test_latched_setpoint_reaches_a_controller_started_later(ros):
+    probe = Probe(ros)
+    probe.setpoints['depth'].publish(Float64(data=25.0))
+    ros.spin(lambda: False, timeout=0.2)
+    node = controller(ros, 'depth')
+    assert ros.spin(lambda: node.setpoint == 25.0)
+
+
+def test_bad_setpoints_are_rejected_and_reported(ros):
+    probe = Probe(ros)
+    diagnostics = probe.record(DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
+    depth = controller(ros, 'depth')
+    steering = controller(ros, 'steering')
+    probe.setpoints['depth'].publish(Float64(data=25.0))
+    assert ros.spin(lambda: depth.setpoint == 25.0)
+    for count, value in enumerate((math.nan, math.inf, -5.0, 150.0), start=1):
+        probe.setpoints['depth'].publish(Float64(data=value))  # depth 1: one at a time
+        assert ros.spin(lambda: depth.rejected_setpoints == count)
+    assert depth.setpoint == 25.0
+    probe.setpoints['steering'].publish(Float64(data=7.0))
+    assert ros.spin(lambda: steering.setpoint is not None)
+    assert steering.setpoint == pytest.approx(7.0 - 2.0 * math.pi)
+    depth.state = VehicleState(down=20.0)
+    result = depth.step()
+    assert result is not None and math.isfinite(result.input)
+    assert ros.spin(lambda: any('150' in d.status[0].message for d in diagnostics))
+    status = [d.status[0] for d in diagnostics if '150' in d.status[0].message][-1]
+    assert status.level == DiagnosticStatus.WARN
+    values = {v.key: v.value for v in status.values}
+    assert {'solve_time_ms', 'active_constraints', 'state_age_s', 'command', 'status'} <= set(
+        values)
+    assert values['rejected_setpoints'] == '4'
+
+
+def test_bad_states_are_ignored(ros):
+    probe = Probe(ros)
+    node = controller(ros, 'depth')
+    message = conversions.state_to_odometry(VehicleState(), conversions.time_message(0))
+    message.pose.pose.position.z = math.nan
+    probe.odom.publish(message)
+    message = conversions.state_to_odometry(VehicleState(), conversions.time_message(0))
+    message.pose.pose.orientation.w = 2.0
+    probe.odom.publish(message)
+    assert ros.spin(lambda: node.rejected_states == 2)
+    assert node.state is None
+    assert node.step() is None  # no state: nothing commanded
+
+
+def test_plant_lockstep_publishes_each_instant_and_waits_for_commands(ros):
+    probe = Probe(ros)
+    stamps = []
+
+    def answer(message: Odometry):
+        stamp = conversions.nanoseconds(message.header.stamp)
+        if stamps and stamps[-1] == stamp:
+            return  # a repeat
+        stamps.append(stamp)
+        for axis, value in (('speed', 6.0), ('steering', 0.05), ('depth', -0.02)):
+            probe.commands[axis].publish(Float64(data=value))
+
+    odom = probe.record(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS, answer)
+    clock = probe.record(Clock, qos.CLOCK_TOPIC, qos.CLOCK_QOS)
+    node = plant(ros, lockstep=True)
+    assert ros.spin(lambda: len(stamps) >= 10 and len({c.clock.sec * NS + c.clock.nanosec
+                                                      for c in clock}) >= 10)
+    assert stamps[:10] == [k * NS // 5 for k in range(10)]
+    assert {conversions.nanoseconds(c.clock) for c in clock} >= set(stamps[:10])
+    # The same sequence on the core plant: reset, then 0.2 s steps with the commands.
+    reference = make_plant(load_params()[PLANT_NODE] | {'plant': 'linear'},
+                           load_params()['speed_controller'])
+    reference.reset(initial_state(load_params()[PLANT_NODE], reference))
+    commands = Commands(thrust=6.0, rudder=0.05, stern_plane=-0.02)
+    expected = [reference.measure()] + [reference.step(commands, 0.2) for _ in range(9)]
+    first = {}
+    for message in odom:
+        first.setdefault(conversions.nanoseconds(message.header.stamp), message)
+    for k, state in enumerate(expected):
+        got = conversions.odometry_to_state(first[k * NS // 5])
+        np.testing.assert_allclose(got.to_array()[:12], state.to_array()[:12], atol=1e-12)
+    assert node.instant >= 9
+
+
+def test_plant_lockstep_advances_after_the_timeout(ros):
+    probe = Probe(ros)
+    odom = probe.record(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS)
+    node = plant(ros, lockstep=True, lockstep_axes=['depth'], lockstep_timeout=0.05)
+    assert ros.spin(lambda: node.instant >= 3)
+    assert {conversions.nanoseconds(m.header.stamp) for m in odom} >= {0, NS // 5, 2 * NS // 5}
+
+
+def test_plant_real_time_publishes_odom_in_ros_frames(ros):
+    probe = Probe(ros)
+    odom = probe.record(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS)
+    node = plant(ros)
+    probe.commands['speed'].publish(Float64(data=8.0))
+    probe.commands['depth'].publish(Float64(data=math.nan))
+    assert ros.spin(lambda: len(odom) >= 5 and node.commands.thrust == 8.0
+                    and node.rejected_commands == 1)
+    assert node.commands.stern_plane == 0.0  # the actuator held
+    message = odom[-1]
+    assert (message.header.frame_id, message.child_frame_id) == ('odom', 'base_link')
+    stamps = [conversions.nanoseconds(m.header.stamp) for m in odom]
+    assert stamps == sorted(stamps)
+    assert node.time > 0.0
+    state = conversions.odometry_to_state(message)
+    assert state.u > 0.0 and message.twist.twist.linear.x == state.u  # FLU x = forward
+
+
+def test_setpoint_cli_rejects_bad_values(capsys):
+    assert setpoint_main(['depth', '-5']) == 1
+    assert setpoint_main(['speed', 'nan']) == 1
+    assert setpoint_main(['depth', '10', '--deg']) == 1
+    assert capsys.readouterr().err.count('auv_mpc_setpoint:') == 3
+
+
+def test_setpoint_cli_reaches_a_running_controller(ros):
+    node = controller(ros, 'steering')
+    process = subprocess.Popen(
+        [sys.executable, '-m', 'auv_mpc_ros.setpoint_cli', 'heading', '90', '--deg',
+         '--namespace', ros.ns, '--timeout', '20', '--linger', '0.5'],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert ros.spin(lambda: node.setpoint is not None, timeout=30.0)
+        assert node.setpoint == pytest.approx(math.pi / 2)
+        out, _ = process.communicate(timeout=30)
+        assert process.returncode == 0 and 'published heading' in out
+    finally:
+        process.kill()
+        process.wait()
