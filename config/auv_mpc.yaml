@@ -93,7 +93,8 @@ depth_controller:
       laguerre_terms: 5
       prediction_horizon: 50
       output_weight: 1.0
-      input_rate_weight: 1.0
+      input_rate_weight: 20.0    # heavier than steering: damps the post-dive pitch ringing
+                                 # on remus100 (fin lag, nonlinear lift), same settling
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
