@@ -106,7 +106,7 @@ class AxisSchedule:
 
     @property
     def is_step_sequence(self) -> bool:
-        """True when the set point is piecewise constant (no sinusoid)."""
+        """Tell whether the set point is piecewise constant (no sinusoid)."""
         return self.sine is None
 
     def sample(self, times: np.ndarray) -> np.ndarray:

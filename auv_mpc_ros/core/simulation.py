@@ -82,17 +82,17 @@ class Trajectory:
 
     @property
     def n_steps(self) -> int:
-        """Number of control instants."""
+        """Return the number of control instants."""
         return self.time.shape[0]
 
     @property
     def duration(self) -> float:
-        """Simulated time (s), n Ts."""
+        """Return the simulated time (s), n Ts."""
         return self.n_steps * self.control_period
 
     @property
     def real_time_factor(self) -> float:
-        """Simulated seconds per wall-clock second (inf if not timed)."""
+        """Return simulated seconds per wall-clock second (inf if not timed)."""
         return self.duration / self.wall_time if self.wall_time > 0.0 else math.inf
 
     def field(self, name: str, measured: bool = False) -> np.ndarray:
