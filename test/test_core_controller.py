@@ -190,3 +190,12 @@ def test_bad_params_name_the_parameter():
     params = {k: v for k, v in PARAMS[node_name('speed')].items() if k != 'model.mass'}
     with pytest.raises(ValueError, match='model.mass'):
         controller_from_params('speed', params)
+
+
+def test_absurd_but_finite_measurements_never_produce_a_nan_command():
+    controller = axis_controller('depth')
+    controller.step([0.0, 0.0, 10.0, 0.0], 10.0)
+    result = controller.step([1e300, -1e300, 1e300, -1e300], 10.0)
+    assert math.isfinite(result.input)
+    assert controller.limits.lower <= result.input <= controller.limits.upper
+    assert result.status is StepStatus.FALLBACK

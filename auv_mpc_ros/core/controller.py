@@ -309,6 +309,12 @@ class Controller:
                 or not math.isfinite(setpoint):
             return StepResult(u_prev, StepStatus.FALLBACK, solve_time=time.perf_counter() - start,
                               message='non-finite state or set point: input held')
+        with np.errstate(over='ignore', invalid='ignore'):  # absurd inputs end in FALLBACK
+            return self._step(state, setpoint, u_prev, start)
+
+    def _step(self, state: np.ndarray, setpoint: float, u_prev: float,
+              start: float) -> StepResult:
+        limits = self.limits
         context = self._context
         n = state.size + 1
         context[:n] = self.augmented_state(state, setpoint)
@@ -329,7 +335,10 @@ class Controller:
                 status = StepStatus.CONSTRAINED
                 if slack > 1e-6:
                     message = f'state limit softened by {slack:.3g}'
-        delta_u = min(max(float(delta_u), -limits.rate), limits.rate)
+        delta_u = float(delta_u)
+        if math.isnan(delta_u):  # inf - inf from absurd (finite) measurements
+            delta_u, status, message = 0.0, StepStatus.FALLBACK, 'numerical overflow: input held'
+        delta_u = min(max(delta_u, -limits.rate), limits.rate)
         u = min(max(u_prev + delta_u, limits.lower), limits.upper)
         self._previous_state = state
         self._previous_input = u
