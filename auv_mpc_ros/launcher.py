@@ -25,6 +25,7 @@ is written as CSV + PNG with the headless simulator's writers.
 """
 
 import argparse
+from dataclasses import replace
 import functools
 import math
 import os
@@ -34,9 +35,9 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Dict, List, Mapping, Optional, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Sequence
 
-from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, node_name
+from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, match_plant, node_name
 from auv_mpc_ros.core.config import default_params_file, load_params
 from auv_mpc_ros.core.controller import StepResult, StepStatus
 from auv_mpc_ros.core.metrics import params_limits
@@ -48,17 +49,18 @@ from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
 from auv_mpc_ros.nodes.params import ParameterError, PLANT_NODE, spin_until, \
-    write_namespaced_params
+    write_params_file
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 import numpy as np
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 from sensor_msgs.msg import JointState
@@ -74,6 +76,8 @@ CHILD_COMMANDS = {PLANT_NODE: ['auv_mpc_ros.nodes.plant_simulator'],
                      for axis in AXES}}
 #: Executors of the in-process mode by ``--executor`` name.
 EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
+#: The mission's /diagnostics subscription: deep, three controllers report each instant.
+_DIAGNOSTICS_LOG_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 _SETPOINT_AXIS = {'speed': 'speed', 'heading': 'steering', 'depth': 'depth'}
 _NANOSECONDS = 1e9
 
@@ -103,6 +107,19 @@ def node_overrides(scenario: Scenario, sim_time: bool,
     return {PLANT_NODE: plant_overrides, **{node_name(axis): shared for axis in AXES}}
 
 
+def plant_params(params_file: os.PathLike,
+                 plant: Optional[str] = None) -> Dict[str, Dict[str, Any]]:
+    """
+    Return the params of ``params_file`` with the controllers' models matched to the plant.
+
+    The steering and depth MPC models are those the headless simulator flies
+    ``plant`` with (:func:`~auv_mpc_ros.core.autopilot.match_plant`); ``plant``
+    defaults to the file's ``plant_simulator.plant``.
+    """
+    params = load_params(params_file)
+    return match_plant(params, plant or params[PLANT_NODE]['plant'])
+
+
 def build_nodes(context: Context, params_file: os.PathLike, scenario: Scenario,
                 sim_time: bool = True, plant: Optional[str] = None,
                 namespace: str = qos.NAMESPACE) -> Dict[str, Node]:
@@ -110,8 +127,8 @@ def build_nodes(context: Context, params_file: os.PathLike, scenario: Scenario,
     Create the plant and the three controllers with the params file loaded.
 
     :param context: rclpy context the nodes belong to.
-    :param params_file: ROS 2 params file; its node sections are passed on as
-        ``/**/<node>`` so that they reach the nodes in ``namespace``.
+    :param params_file: ROS 2 params file; see :func:`plant_params` for what the
+        nodes get.
     :param scenario: gives the plant's initial speed, heading and depth.
     :param sim_time: lockstep sim time (the plant publishes /clock) or real time.
     :param plant: ``linear`` or ``remus100`` instead of the params file's choice.
@@ -119,10 +136,11 @@ def build_nodes(context: Context, params_file: os.PathLike, scenario: Scenario,
     :return: nodes by name (``plant_simulator`` and ``<axis>_controller``).
     """
     overrides = node_overrides(scenario, sim_time, plant)
-    speed_params = load_params(params_file)[node_name('speed')]
+    params = plant_params(params_file, plant)
+    speed_params = params[node_name('speed')]
     with tempfile.TemporaryDirectory() as directory:  # read by rcl when a node is created
         cli_args = ['--ros-args', '--params-file',
-                    str(write_namespaced_params(params_file, Path(directory) / 'params.yaml'))]
+                    str(write_params_file(params, Path(directory) / 'params.yaml'))]
         nodes: Dict[str, Node] = {PLANT_NODE: PlantSimulator(
             namespace=namespace, speed_params=speed_params, context=context,
             cli_args=cli_args, parameter_overrides=overrides[PLANT_NODE])}
@@ -143,10 +161,13 @@ class Mission(Node):
     lockstep, :meth:`on_instant` runs as the plant's instant hook: it logs row
     k - 1 from the nodes themselves and publishes the set points of t_k before
     the state of t_k goes out.  Otherwise (``from_topics``) the log is read
-    from the topics: the measured state only (``state`` = ``measured``), the
-    commands, and the results from /diagnostics; in lockstep the set points of
-    t_(k+1) are published once all commands of t_k are in, and in real time
-    :meth:`publish_setpoints` is called by the launcher with the elapsed time.
+    from the topics: the measured state only (``state`` = ``measured``); in
+    lockstep the commands and results from /diagnostics (stamped with their
+    instant) and the set points of t_(k+1) go out once the three statuses of
+    t_k are in, just before the plant integrates (so, across processes, a
+    set-point change may reach the controllers one period late); in real time
+    the latest commands and :meth:`publish_setpoints` is called by the
+    launcher with the elapsed time.
 
     :param scenario: schedule, initial condition and duration.
     :param control_period: Ts (s).
@@ -175,9 +196,12 @@ class Mission(Node):
             'status': ((n_axes,), np.int8), 'solve_time': ((n_axes,), float),
             'active_constraints': ((n_axes,), np.int32), 'slack': ((n_axes,), float),
             'answered': ((n_axes,), bool)}
-        self._log = {name: np.zeros((capacity, *shape), dtype=dtype)
+        # Rows never seen (a lagging subscriber loses samples) stay NaN.
+        self._log = {name: np.full((capacity, *shape), math.nan) if dtype is float
+                     else np.zeros((capacity, *shape), dtype=dtype)
                      for name, (shape, dtype) in columns.items()}
-        self._time = np.zeros(capacity)
+        self._time = np.arange(capacity) * control_period
+        self._published_time = -math.inf
         self.rows = 0           # rows opened
         self.complete = 0       # rows fully logged
         self.final_state: Optional[np.ndarray] = None
@@ -188,18 +212,21 @@ class Mission(Node):
             self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom, qos.STATE_QOS)
             self.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
                                      qos.STATE_QOS)
-            for j, axis in enumerate(AXES):
-                self.create_subscription(
-                    Float64, qos.COMMAND_TOPICS[axis],
-                    functools.partial(self._on_command, j), qos.COMMAND_QOS)
+            if not lockstep:
+                for j, axis in enumerate(AXES):
+                    self.create_subscription(
+                        Float64, qos.COMMAND_TOPICS[axis],
+                        functools.partial(self._on_command, j), qos.COMMAND_QOS)
             self.create_subscription(DiagnosticArray, qos.DIAGNOSTICS_TOPIC,
-                                     self._on_diagnostics, qos.DIAGNOSTICS_QOS)
+                                     self._on_diagnostics, _DIAGNOSTICS_LOG_QOS)
         self._axis_of = {node_name(axis): j for j, axis in enumerate(AXES)}
-        self._follow_commands = from_topics and lockstep
         self.publish_setpoints(0.0)
 
     def publish_setpoints(self, t: float) -> None:
-        """Publish the scheduled set points of time ``t`` (s) that changed since the last."""
+        """Publish the scheduled set points of ``t`` (s) that changed; never back in time."""
+        if t < self._published_time:
+            return
+        self._published_time = t
         setpoints = self.scenario.schedule.at(t)
         for name in SETPOINT_NAMES:
             value = getattr(setpoints, name)
@@ -239,9 +266,11 @@ class Mission(Node):
 
     def _open_row(self, row: int, t: Optional[float] = None) -> int:
         while row >= self._time.shape[0]:
-            self._log = {name: np.concatenate([column, np.zeros_like(column)])
+            self._log = {name: np.concatenate([column, np.full_like(column, math.nan)
+                                               if column.dtype == float
+                                               else np.zeros_like(column)])
                          for name, column in self._log.items()}
-            self._time = np.concatenate([self._time, np.zeros_like(self._time)])
+            self._time = np.arange(2 * self._time.shape[0]) * self.control_period
         self._time[row] = row * self.control_period if t is None else t
         self._log['setpoints'][row] = [getattr(self._published, name)
                                        for name in SETPOINT_NAMES]
@@ -260,7 +289,11 @@ class Mission(Node):
         if self._first_stamp is None:
             self._first_stamp = stamp
         if self.lockstep:
-            self._open_row(self.rows)
+            # Row k is the instant of the stamp; a state of t_(k+1) means the plant had
+            # every command of t_k, so rows 0 .. k are complete.
+            row = self._open_row(round(stamp / _NANOSECONDS / self.control_period))
+            self.complete = row
+            self.publish_setpoints(row * self.control_period)  # unless already sent
         else:
             elapsed = (stamp - self._first_stamp) / _NANOSECONDS
             if elapsed < self.rows * self.control_period:
@@ -290,16 +323,8 @@ class Mission(Node):
         self.final_state = values
 
     def _on_command(self, j: int, message: Float64) -> None:
-        if self.rows == 0:
-            return
-        row = self.rows - 1
-        self._log['commands'][row, j] = message.data
-        answered = self._log['answered'][row]
-        answered[j] = True
-        if self.lockstep and answered.all():
-            self.complete = row + 1
-            if self._follow_commands:
-                self.publish_setpoints((row + 1) * self.control_period)
+        if self.rows > 0:  # real time: the latest command of each axis
+            self._log['commands'][self.rows - 1, j] = message.data
 
     def _on_diagnostics(self, message: DiagnosticArray) -> None:
         row = self.rows - 1
@@ -313,10 +338,17 @@ class Mission(Node):
             values = {value.key: value.value for value in status.values}
             if j is None or 'status' not in values:
                 continue
-            self._record_result(row, j, StepResult(
+            result = StepResult(
                 input=float(values['command']), status=StepStatus[values['status']],
                 active_constraints=int(values['active_constraints']),
-                solve_time=float(values['solve_time_ms']) * 1e-3, slack=float(values['slack'])))
+                solve_time=float(values['solve_time_ms']) * 1e-3, slack=float(values['slack']))
+            self._record_result(row, j, result)
+            if self.lockstep:  # the command of the instant, exactly (repr in the status)
+                self._log['commands'][row, j] = result.input
+                answered = self._log['answered'][row]
+                answered[j] = True
+                if answered.all():  # the plant is about to start t_(k+1)
+                    self.publish_setpoints((row + 1) * self.control_period)
 
     def latest(self) -> Optional[tuple]:
         """Return (time s, measured state) of the newest row, None before the first."""
@@ -329,9 +361,10 @@ class Mission(Node):
         """Return the first ``rows`` complete rows (default all) as a Trajectory."""
         n = self.complete if rows is None else min(rows, self.complete)
         log = {name: column[:n] for name, column in self._log.items()}
+        scenario = replace(self.scenario, duration=max(n, 1) * self.control_period)
         final = self._log['state'][n] if n < self.rows and self.lockstep else self.final_state
         return Trajectory(
-            scenario=self.scenario, plant_name=plant_name, control_period=self.control_period,
+            scenario=scenario, plant_name=plant_name, control_period=self.control_period,
             plant_dt=plant_dt, time=self._time[:n], state=log['state'],
             measured=log['measured'], setpoints=log['setpoints'], commands=log['commands'],
             status=log['status'], solve_time=log['solve_time'],
@@ -395,14 +428,20 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
 
 
 def mission_scenario(args: argparse.Namespace, params: Mapping, plant: str) -> Scenario:
-    """Return the ``--scenario`` or the held set points (unset ones hold the start)."""
+    """
+    Return the ``--scenario`` or the held set points (unset ones hold the start).
+
+    An open-ended run (held set points, no ``--duration``) gets a one-period
+    scenario: the log records the duration actually flown.
+    """
     if args.scenario is not None:
         return load_scenario(args.scenario, plant)
     start = Setpoints(**{name: float(params[PLANT_NODE][f'initial.{name}'])
                          for name in SETPOINT_NAMES})
     held = Setpoints(**{name: getattr(start, name) if getattr(args, name) is None
                         else getattr(args, name) for name in SETPOINT_NAMES})
-    return held_scenario(start, held, args.duration or math.inf)
+    period = params[node_name(AXES[0])]['control_period']
+    return held_scenario(start, held, args.duration or period)
 
 
 class _Run:
@@ -415,12 +454,20 @@ class _Run:
         self.plant = args.plant or self.params[PLANT_NODE]['plant']
         self.scenario = mission_scenario(args, self.params, self.plant)
         self.period = self.params[node_name(AXES[0])]['control_period']
+        open_ended = args.duration is None and args.scenario is None
         duration = args.duration if args.duration is not None else self.scenario.duration
-        self.steps = control_steps(duration, self.period) if math.isfinite(duration) else None
-        self.duration = duration
+        self.steps = None if open_ended else control_steps(duration, self.period)
+        self.duration = math.inf if open_ended else duration
+        self.stop_requested = False
         self._next_status = 0.0
 
+    def request_stop(self, signum: int, frame) -> None:
+        """Signal handler (SIGINT, SIGTERM): end the run at the next spin."""
+        self.stop_requested = True
+
     def done(self, mission: Mission, wall_elapsed: float) -> bool:
+        if self.stop_requested:
+            return True
         if self.steps is None:
             return False
         if self.args.sim_time:
@@ -448,7 +495,10 @@ class _Run:
         self.args.out.mkdir(parents=True, exist_ok=True)
         write_csv(trajectory, self.args.out / 'trajectory.csv')
         plot_trajectory(trajectory, self.args.out, params_limits(self.params))
-        print(f'wrote {rows} control instants to {self.args.out}', file=sys.stderr)
+        missing = int(np.isnan(trajectory.measured[:, 0]).sum())
+        print(f'wrote {rows} control instants to {self.args.out}'
+              + (f' ({missing} not received: the log fell behind)' if missing else ''),
+              file=sys.stderr)
 
 
 def _spin(run: _Run, executor: Executor, mission: Mission) -> float:
@@ -544,7 +594,12 @@ def _yaml(value) -> str:
 
 
 def stop_children(children: Sequence[subprocess.Popen]) -> None:
-    """SIGINT every child, wait up to :data:`CHILD_GRACE` s, then kill what is left."""
+    """
+    SIGINT every child, wait up to :data:`CHILD_GRACE` s, then kill what is left.
+
+    The children run in their own session, so a Ctrl-C in the terminal reaches
+    only the launcher, and each child gets exactly one SIGINT from here.
+    """
     for child in children:
         if child.poll() is None:
             child.send_signal(signal.SIGINT)
@@ -567,10 +622,11 @@ def run_processes(run: _Run, context: Context) -> float:
     wall_time = 0.0
     directory = tempfile.TemporaryDirectory()
     try:
-        params_file = write_namespaced_params(run.params_file,
-                                              Path(directory.name) / 'params.yaml')
+        params_file = write_params_file(plant_params(run.params_file, run.plant),
+                                        Path(directory.name) / 'params.yaml')
         for name in CHILD_COMMANDS:
-            children.append(subprocess.Popen(child_command(name, run, params_file)))
+            children.append(subprocess.Popen(child_command(name, run, params_file),
+                                             start_new_session=True))
         wall_time = _spin(run, executor, mission)
     finally:
         stop_children(children)
@@ -591,15 +647,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (OSError, ValueError) as error:
         print(f'auv_mpc_launch: {error}', file=sys.stderr)
         return 2
+    # Ctrl-C and SIGTERM only set a flag: the loop ends, the nodes are torn down
+    # and the log is written while the context is still valid (rclpy's own handler
+    # would invalidate it under a running callback).
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, run.request_stop)
     context = Context()
-    rclpy.init(args=argv, context=context, signal_handler_options=SignalHandlerOptions.ALL)
+    rclpy.init(args=argv, context=context, signal_handler_options=SignalHandlerOptions.NO)
     try:
         (run_processes if args.processes else run_in_process)(run, context)
     except ParameterError as error:
         print(f'auv_mpc_launch: {error}', file=sys.stderr)
         return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
     finally:
         rclpy.try_shutdown(context=context)
     return 0

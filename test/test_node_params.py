@@ -20,10 +20,10 @@ import subprocess
 import sys
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
-from auv_mpc_ros.core.config import default_params_file, load_params
+from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.nodes.controller_node import ControllerNode
 from auv_mpc_ros.nodes.params import node_specs, ParameterError, PLANT_NODE, \
-    ROS_LAYER_DEFAULTS, write_namespaced_params
+    ROS_LAYER_DEFAULTS, write_params_file
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 import pytest
 import rclpy
@@ -70,7 +70,7 @@ def test_table_covers_the_params_file():
 
 @pytest.mark.parametrize('name', NODES)
 def test_shipped_params_file_loads(context, tmp_path, name):
-    path = write_namespaced_params(default_params_file(), tmp_path / 'params.yaml')
+    path = write_params_file(load_params(), tmp_path / 'params.yaml')
     node = make_node(context, name, cli_args=['--ros-args', '--params-file', str(path)])
     try:
         expected = load_params()[name]
@@ -91,7 +91,7 @@ def test_params_file_values_reach_a_namespaced_node(context, tmp_path, key):
     path.write_text(yaml.safe_dump(
         {key: {'ros__parameters': {'mpc': {'output_weight': 2.5}}}}))
     if not key.startswith('/'):
-        path = write_namespaced_params(path, tmp_path / 'namespaced.yaml')
+        path = write_params_file(load_params(path), tmp_path / 'namespaced.yaml')
     node = make_node(context, 'depth_controller',
                      cli_args=['--ros-args', '--params-file', str(path)])
     try:

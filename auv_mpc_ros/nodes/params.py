@@ -38,6 +38,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import Executor, ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 import yaml
@@ -268,7 +269,10 @@ def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
     Spin the node ``factory()`` builds until Ctrl-C or shutdown; the exit code.
 
     The Jazzy pattern (``rclpy.init``, spin, destroy, ``try_shutdown``), plus
-    one line on stderr and exit code 1 when a parameter is invalid.
+    one line on stderr and exit code 1 when a parameter is invalid.  An error
+    raised because a signal shut the context down under a running callback
+    (RCLError from a publish on the dead context, RuntimeError from a take)
+    counts as a shutdown too.
     """
     rclpy.init(args=args)
     node = None
@@ -280,6 +284,9 @@ def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
         return 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except (_rclpy.RCLError, RuntimeError):
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
@@ -297,17 +304,18 @@ def spin_until(executor: Executor, predicate: Callable[[], bool], timeout: float
     return True
 
 
-def write_namespaced_params(source: os.PathLike, target: os.PathLike) -> Path:
+def write_params_file(params_by_node: Mapping[str, Mapping[str, Any]],
+                      target: os.PathLike) -> Path:
     """
-    Rewrite the params file ``source`` to ``target`` with node keys ``/**/<node>``.
+    Write ``{node: {dotted.name: value}}`` as a ROS 2 params file with keys ``/**/<node>``.
 
     rcl matches a params-file key against the fully qualified node name, so
     the plain ``depth_controller:`` keys of ``config/auv_mpc.yaml`` do not reach
     nodes in the ``/auv`` namespace; ``/**/depth_controller:`` reaches them in
     any namespace.  Returns ``target``.
     """
-    document = {f'/**/{node.rsplit("/", 1)[-1]}': {'ros__parameters': params}
-                for node, params in load_params(source).items()}
+    document = {f'/**/{node.rsplit("/", 1)[-1]}': {'ros__parameters': dict(params)}
+                for node, params in params_by_node.items()}
     target = Path(target)
     target.write_text(yaml.safe_dump(document, sort_keys=False))
     return target

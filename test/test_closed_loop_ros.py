@@ -1,0 +1,176 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The four nodes in closed loop: set points reached, reruns identical, equal to the headless sim.
+
+In-process runs use one executor and lockstep sim time (:func:`launcher.fly`);
+the launcher runs as a subprocess for the multi-process mode and for Ctrl-C.
+"""
+
+import itertools
+import math
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+from auv_mpc_ros import launcher
+from auv_mpc_ros.core.config import default_params_file
+from auv_mpc_ros.core.scenarios import load_scenario
+from auv_mpc_ros.core.simulation import run_scenario
+from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS
+import numpy as np
+import pytest
+import rclpy
+
+_namespaces = itertools.count()
+START = Setpoints(speed=1.54, heading=0.0, depth=0.0)
+TARGET = Setpoints(speed=1.2, heading=math.pi / 2, depth=30.0)
+#: Tolerances over the last second: depth (m), heading (rad), speed (m/s).
+TOLERANCE = Setpoints(speed=0.05, heading=math.radians(1.0), depth=0.5)
+# Samples on which the ROS and the headless runs are compared at floating-point noise.
+# Odometry carries the attitude as a quaternion, so the controllers see it to ~1e-16;
+# remus100's depth loop amplifies that by ~10 % per step, so it is compared over 10 s.
+EQUAL_ROWS = {'linear': None, 'remus100': 50}
+
+
+def namespace() -> str:
+    return f'/test_loop_{os.getpid()}_{next(_namespaces)}'
+
+
+def fly(scenario, steps, plant):
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    try:
+        return launcher.fly(context, default_params_file(), scenario, steps, plant,
+                            namespace())
+    finally:
+        rclpy.shutdown(context=context)
+
+
+def assert_reached(trajectory, target: Setpoints, tolerance: Setpoints):
+    last = trajectory.time >= trajectory.time[-1] - 1.0
+    state = dict(zip(STATE_FIELDS, trajectory.state[last].T))
+    assert np.abs(state['down'] - target.depth).max() < tolerance.depth
+    heading_error = np.angle(np.exp(1j * (state['yaw'] - target.heading)))
+    assert np.abs(heading_error).max() < tolerance.heading
+    assert np.abs(state['u'] - target.speed).max() < tolerance.speed
+
+
+def assert_equal_to_headless(trajectory, headless, rows=None):
+    rows = slice(0, rows)
+    np.testing.assert_array_equal(trajectory.time, headless.time)
+    np.testing.assert_array_equal(trajectory.setpoints, headless.setpoints)
+    for name in ('state', 'measured', 'commands'):
+        np.testing.assert_allclose(getattr(trajectory, name)[rows],
+                                   getattr(headless, name)[rows], rtol=0.0, atol=1e-9,
+                                   err_msg=name)
+    np.testing.assert_array_equal(trajectory.status[rows], headless.status[rows])
+
+
+@pytest.mark.parametrize('plant, duration', [('linear', 60.0), ('remus100', 120.0)])
+def test_closed_loop_reaches_the_setpoints_like_the_headless_sim(plant, duration):
+    scenario = launcher.held_scenario(START, TARGET, duration)
+    steps = round(duration / 0.2)
+    trajectory = fly(scenario, steps, plant)
+    assert trajectory.n_steps == steps
+    assert_reached(trajectory, TARGET, TOLERANCE)
+    assert_equal_to_headless(trajectory, run_scenario(scenario, plant), EQUAL_ROWS[plant])
+
+
+def test_reruns_are_identical_and_schedules_match_the_headless_sim():
+    scenario = load_scenario('paper-heading-sine', 'linear')  # a set point every instant
+    steps = round(scenario.duration / 0.2)
+    first, second = fly(scenario, steps, 'linear'), fly(scenario, steps, 'linear')
+    assert first.same_as(second)
+    assert_equal_to_headless(first, run_scenario(scenario, 'linear'))
+
+
+def launch(*arguments, **kwargs) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, '-m', 'auv_mpc_ros.launcher', '--namespace', namespace(),
+         *arguments], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def read_csv(path: Path) -> dict:
+    table = np.genfromtxt(path, delimiter=',', names=True)
+    return {name: table[name] for name in table.dtype.names}
+
+
+def test_processes_over_dds_reach_a_depth_setpoint(tmp_path):
+    process = launch('--processes', '--plant', 'linear', '--depth', '10', '--duration', '40',
+                     '--out', str(tmp_path), '--quiet')
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 0, err
+    assert 'Traceback' not in err
+    table = read_csv(tmp_path / 'trajectory.csv')
+    assert table['time'].shape == (200,)
+    # The log is best effort across processes (a lagging subscriber loses samples).
+    received = np.isfinite(table['down'])
+    assert received.sum() > 100
+    assert abs(table['down'][received][-1] - 10.0) < 0.1
+    assert (tmp_path / 'depth.png').is_file()
+
+
+def children_of(pid: int) -> list:
+    path = Path(f'/proc/{pid}/task/{pid}/children')
+    return [int(child) for child in path.read_text().split()] if path.exists() else []
+
+
+def alive(pid: int) -> bool:
+    try:
+        status = Path(f'/proc/{pid}/status').read_text()
+    except FileNotFoundError:
+        return False
+    return '\nState:\tZ' not in status
+
+
+@pytest.mark.parametrize('mode, stop', [(['--processes'], signal.SIGINT),
+                                        ([], signal.SIGTERM)])
+def test_launcher_shuts_down_cleanly_on_a_signal(tmp_path, mode, stop):
+    process = launch(*mode, '--plant', 'linear', '--depth', '5', '--real-time',
+                     '--out', str(tmp_path))
+    chunks = []
+
+    def read():
+        for chunk in iter(lambda: os.read(process.stderr.fileno(), 4096), b''):
+            chunks.append(chunk.decode(errors='replace'))
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    children = []
+    try:
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline and process.poll() is None:
+            children = children_of(process.pid)
+            # Running: the status line shows a state received over the topics.
+            if '| depth' in ''.join(chunks) and len(children) == len(mode) * 4:
+                break
+            time.sleep(0.1)
+        assert process.poll() is None, ''.join(chunks)
+        assert len(children) == len(mode) * 4
+        time.sleep(2.0)  # a few control periods of real time to log
+        process.send_signal(stop)
+        returncode = process.wait(timeout=60)
+    finally:
+        process.kill()
+        reader.join(timeout=10)
+    assert returncode == 0, ''.join(chunks)
+    assert not [child for child in children if alive(child)]
+    assert 'Traceback' not in ''.join(chunks), ''.join(chunks)
+    assert (tmp_path / 'trajectory.csv').is_file()
