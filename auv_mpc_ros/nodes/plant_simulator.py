@@ -136,7 +136,7 @@ class PlantSimulator(Node):
 
     @property
     def time(self) -> float:
-        """Simulated seconds since the start."""
+        """Return the simulated seconds since the start."""
         return self.plant.time
 
     def add_instant_hook(self, hook: Callable[[float], None]) -> None:
