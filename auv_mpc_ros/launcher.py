@@ -78,7 +78,6 @@ CHILD_COMMANDS = {PLANT_NODE: ['auv_mpc_ros.nodes.plant_simulator'],
 EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
 #: The mission's /diagnostics subscription: deep, three controllers report each instant.
 _DIAGNOSTICS_LOG_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-_SETPOINT_AXIS = {'speed': 'speed', 'heading': 'steering', 'depth': 'depth'}
 _NANOSECONDS = 1e9
 
 
@@ -231,7 +230,7 @@ class Mission(Node):
         for name in SETPOINT_NAMES:
             value = getattr(setpoints, name)
             if self._published is None or getattr(self._published, name) != value:
-                self._setpoint_publishers[_SETPOINT_AXIS[name]].publish(Float64(data=value))
+                self._setpoint_publishers[qos.SETPOINT_AXES[name]].publish(Float64(data=value))
         self._published = setpoints
 
     def on_instant(self, plant: PlantSimulator, controllers: Sequence[ControllerNode],

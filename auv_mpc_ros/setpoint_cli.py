@@ -28,7 +28,7 @@ import os
 import sys
 from typing import Optional, Sequence
 
-from auv_mpc_ros.core.autopilot import AXES, node_name, SETPOINT_FIELDS
+from auv_mpc_ros.core.autopilot import node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.nodes import qos
 from auv_mpc_ros.nodes.params import spin_until
@@ -38,9 +38,6 @@ from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64
-
-#: Axis of each set-point name.
-AXIS_OF = {SETPOINT_FIELDS[axis]: axis for axis in AXES}
 
 
 def checked_value(name: str, value: float, degrees: bool, params_file=None) -> float:
@@ -57,11 +54,11 @@ def checked_value(name: str, value: float, degrees: bool, params_file=None) -> f
         value = math.radians(value)
     if not math.isfinite(value):
         raise ValueError(f'{name} set point must be a finite number, got {value}')
-    params = load_params(params_file)[node_name(AXIS_OF[name])]
+    params = load_params(params_file)[node_name(qos.SETPOINT_AXES[name])]
     low, high = params.get('setpoint.min', -math.inf), params.get('setpoint.max', math.inf)
     if not low <= value <= high:
         raise ValueError(f'{name} set point {value} is outside [{low}, {high}] '
-                         f'(setpoint.min/max of {node_name(AXIS_OF[name])})')
+                         f'(setpoint.min/max of {node_name(qos.SETPOINT_AXES[name])})')
     return value
 
 
@@ -80,7 +77,7 @@ def publish_latched(name: str, value: float, namespace: str, match_timeout: floa
     try:
         node = rclpy.create_node('setpoint_cli', namespace=namespace, context=context)
         executor.add_node(node)
-        publisher = node.create_publisher(Float64, qos.SETPOINT_TOPICS[AXIS_OF[name]],
+        publisher = node.create_publisher(Float64, qos.SETPOINT_TOPICS[qos.SETPOINT_AXES[name]],
                                           qos.SETPOINT_QOS)
         publisher.publish(Float64(data=value))
         matched = spin_until(executor, lambda: publisher.get_subscription_count() > 0,
@@ -101,7 +98,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     argv = list(sys.argv if argv is None else ['auv_mpc_setpoint', *argv])
     parser = argparse.ArgumentParser(
         prog='auv_mpc_setpoint', description='Publish one latched AUV set point and exit.')
-    parser.add_argument('name', choices=sorted(AXIS_OF),
+    parser.add_argument('name', choices=sorted(qos.SETPOINT_AXES),
                         help='speed (m/s) | heading (rad, compass: 0 = north, clockwise) | '
                              'depth (m, positive down)')
     parser.add_argument('value', type=float)
@@ -125,7 +122,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                                   args.linger, argv)
     except KeyboardInterrupt:
         return 130
-    topic = f'{args.namespace.rstrip("/")}/{qos.SETPOINT_TOPICS[AXIS_OF[args.name]]}'
+    topic = f'{args.namespace.rstrip("/")}/{qos.SETPOINT_TOPICS[qos.SETPOINT_AXES[args.name]]}'
     print(f'published {args.name} = {value} on {topic}'
           + ('' if matched else ' (no subscriber yet; it stays latched only while published)'))
     return 0

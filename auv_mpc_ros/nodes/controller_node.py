@@ -104,7 +104,7 @@ class ControllerNode(Node):
         self._diagnostics_publisher = self.create_publisher(
             DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
         self.timer = None if self.lockstep else self.create_timer(
-            self.control_period, self._on_timer)
+            self.control_period, self._guarded_step)
         watch_parameters(self, self.params, functools.partial(build_axis_controller, axis),
                          self._rebuild)
         self.get_logger().info(
@@ -171,9 +171,6 @@ class ControllerNode(Node):
             self.get_logger().error(f'control step failed: {error!r}',
                                     throttle_duration_sec=_WARN_PERIOD)
             self._publish_diagnostics(DiagnosticStatus.ERROR, f'control step failed: {error}')
-
-    def _on_timer(self) -> None:
-        self._guarded_step()
 
     def _on_setpoint(self, message: Float64) -> None:
         value = message.data

@@ -104,6 +104,7 @@ class PlantSimulator(Node):
                                  stern_plane=state.stern_plane)
         self.rejected_commands = 0
         self.instant = 0
+        #: True and measured state of the current lockstep instant.
         self.instant_state = self.instant_measured = None
         self._hooks: List[Callable[[float], None]] = []
         self._variances = {'position_variance': self.params['noise.position_std'] ** 2,
@@ -119,14 +120,14 @@ class PlantSimulator(Node):
         for axis in AXES:
             self.create_subscription(Float64, qos.COMMAND_TOPICS[axis],
                                      functools.partial(self._on_command, axis), qos.COMMAND_QOS)
-        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._waiting = set()
         self._instant_messages = ()
         self._instant_started = self._last_sent = 0.0
         self._stopped = False
-        self._resend_period = period = 1.0 / self.params['publish_rate']
-        self.create_timer(period, self._on_watchdog if self.lockstep else self.step,
-                          clock=self._steady)
+        #: Wall period of the steady-clock timer: real-time step, or lockstep watchdog (s).
+        self.tick = 1.0 / self.params['publish_rate']
+        self.create_timer(self.tick, self._on_watchdog if self.lockstep else self.step,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._timeout = self.params['lockstep_timeout']
         self._started = False
         self.get_logger().info(
@@ -158,7 +159,7 @@ class PlantSimulator(Node):
         if self._stopped:
             return
         try:
-            self.plant.step(self.commands, 1.0 / self.params['publish_rate'])
+            self.plant.step(self.commands, self.tick)
         except Exception as error:  # noqa: B902 - a diverged plant stops, the node lives on
             self._stop(error)
             return
@@ -169,7 +170,6 @@ class PlantSimulator(Node):
         for hook in self._hooks:
             hook(t)
         stamp = conversions.time_message(round(t * _NANOSECONDS))
-        #: True and measured state of the current instant.
         self.instant_state = self.plant.state
         self.instant_measured = measured = self.plant.measure()
         self._instant_messages = (
@@ -217,7 +217,7 @@ class PlantSimulator(Node):
                 throttle_duration_sec=_WARN_PERIOD)
             self._waiting = set()
             self._advance()
-        elif now - self._last_sent >= self._resend_period:
+        elif now - self._last_sent >= self.tick:
             self._send_instant()
 
     def _on_command(self, axis: str, message: Float64) -> None:

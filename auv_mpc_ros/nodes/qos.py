@@ -31,6 +31,8 @@ ODOM_TOPIC = 'odom'
 ACTUATORS_TOPIC = 'actuators'
 CLOCK_TOPIC = '/clock'
 DIAGNOSTICS_TOPIC = '/diagnostics'
+#: Axis of each set-point name (speed, heading, depth).
+SETPOINT_AXES = {SETPOINT_FIELDS[axis]: axis for axis in AXES}
 #: Set-point topic per axis: setpoint/speed, setpoint/heading, setpoint/depth.
 SETPOINT_TOPICS = {axis: f'setpoint/{SETPOINT_FIELDS[axis]}' for axis in AXES}
 #: Command topic per axis: cmd/thrust, cmd/rudder, cmd/stern_plane.
