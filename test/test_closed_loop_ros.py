@@ -53,12 +53,12 @@ def namespace() -> str:
     return f'/test_loop_{os.getpid()}_{next(_namespaces)}'
 
 
-def fly(scenario, steps, plant):
+def fly(scenario, steps, plant, executor_kind='single'):
     context = rclpy.context.Context()
     rclpy.init(context=context)
     try:
         return launcher.fly(context, default_params_file(), scenario, steps, plant,
-                            namespace())
+                            namespace(), executor_kind=executor_kind)
     finally:
         rclpy.shutdown(context=context)
 
@@ -99,6 +99,12 @@ def test_reruns_are_identical_and_schedules_match_the_headless_sim():
     first, second = fly(scenario, steps, 'linear'), fly(scenario, steps, 'linear')
     assert first.same_as(second)
     assert_equal_to_headless(first, run_scenario(scenario, 'linear'))
+
+
+def test_the_events_executor_flies_the_same_trajectory():
+    scenario = load_scenario('survey', 'remus100')
+    single = fly(scenario, 100, 'remus100')
+    assert single.same_as(fly(scenario, 100, 'remus100', executor_kind='events'))
 
 
 def launch(*arguments, **kwargs) -> subprocess.Popen:
