@@ -154,6 +154,10 @@ def test_lockstep_controller_steps_once_per_complete_instant(ros):
     assert ros.spin(lambda: len(commands) == 2)
     # The first command moves bumplessly from the actuator's 4 N by at most the rate limit.
     assert abs(commands[0].data - 4.0) <= node.params['limits.input_rate_max']
+    # A restarted plant (time back to 0): the controller resets and steps again.
+    probe.publish_state(VehicleState(u=1.54, thrust=2.0), 0)
+    assert ros.spin(lambda: len(commands) == 3)
+    assert abs(commands[2].data - 2.0) <= node.params['limits.input_rate_max']
 
 
 def test_latched_setpoint_reaches_a_controller_started_later(ros):

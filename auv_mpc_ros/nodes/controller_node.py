@@ -216,6 +216,14 @@ class ControllerNode(Node):
         rudder, stern_plane, thrust = self._actuators
         self.state = replace(self._odom_state, rudder=rudder, stern_plane=stern_plane,
                              thrust=thrust)
+        if self._odom_stamp < self._state_stamp:
+            # Time went back (a restarted plant or simulation): start over, bumplessly
+            # from the actuator position of the new state.
+            self.controller.reset()
+            self._stepped_stamp = -1
+            self.get_logger().warn(
+                f'state time went back from {self._state_stamp / _NANOSECONDS:.3f} s to '
+                f'{self._odom_stamp / _NANOSECONDS:.3f} s: controller reset')
         self._state_stamp = self._odom_stamp
         self._maybe_step_lockstep()
 
