@@ -218,7 +218,9 @@ class Mission(Node):
                         functools.partial(self._on_command, j), qos.COMMAND_QOS)
             self.create_subscription(DiagnosticArray, qos.DIAGNOSTICS_TOPIC,
                                      self._on_diagnostics, _DIAGNOSTICS_LOG_QOS)
-        self._axis_of = {node_name(axis): j for j, axis in enumerate(AXES)}
+        # /diagnostics is global: only the controllers of this namespace count.
+        prefix = self.get_namespace().rstrip('/')
+        self._axis_of = {f'{prefix}/{node_name(axis)}': j for j, axis in enumerate(AXES)}
         self.publish_setpoints(0.0)
 
     def publish_setpoints(self, t: float) -> None:
@@ -333,7 +335,7 @@ class Mission(Node):
         if not 0 <= row < self.rows:
             return
         for status in message.status:
-            j = self._axis_of.get(status.name.rsplit('/', 1)[-1])
+            j = self._axis_of.get(status.name)
             values = {value.key: value.value for value in status.values}
             if j is None or 'status' not in values:
                 continue
