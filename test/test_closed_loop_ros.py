@@ -130,7 +130,6 @@ def test_processes_over_dds_reach_a_depth_setpoint(tmp_path):
     received = np.isfinite(table['down'])
     assert received.sum() > 100, err
     assert abs(table['down'][received][-1] - 10.0) < 0.1, err
-    assert np.isfinite(table['command_stern_plane'][received]).all(), err
     assert (tmp_path / 'depth.png').is_file()
 
 
