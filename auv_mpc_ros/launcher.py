@@ -502,9 +502,11 @@ class _Run:
               file=sys.stderr)
 
 
-def _spin(run: _Run, executor: Executor, mission: Mission) -> float:
+def _spin(run: _Run, executor: Executor, mission: Mission,
+          plant: Optional[PlantSimulator] = None) -> float:
     start = time.monotonic()
-    while rclpy.ok(context=mission.context) and not run.done(mission, time.monotonic() - start):
+    while (rclpy.ok(context=mission.context) and not (plant is not None and plant.stopped)
+           and not run.done(mission, time.monotonic() - start)):
         executor.spin_once(timeout_sec=0.1)
         if not run.args.sim_time:
             mission.publish_setpoints(time.monotonic() - start)
@@ -552,7 +554,8 @@ def fly(context: Context, params_file: os.PathLike, scenario: Scenario, steps: i
     Fly ``steps`` control instants of ``scenario`` in lockstep in this process.
 
     The ROS counterpart of :func:`~auv_mpc_ros.core.simulation.simulate`;
-    stops early (fewer rows) if ``timeout`` wall seconds pass first.
+    stops early (fewer rows) if ``timeout`` wall seconds pass first or the
+    plant fails.
     """
     nodes, spinner = compose(context, params_file, scenario, True, plant, namespace,
                              steps + 1, executor_kind)
@@ -560,7 +563,7 @@ def fly(context: Context, params_file: os.PathLike, scenario: Scenario, steps: i
     plant_node: PlantSimulator = nodes[PLANT_NODE]
     try:
         start = time.monotonic()
-        spin_until(spinner, lambda: mission.complete >= steps, timeout)
+        spin_until(spinner, lambda: mission.complete >= steps or plant_node.stopped, timeout)
         return mission.trajectory(plant_node.params['plant'], plant_node.plant.dt,
                                   time.monotonic() - start, steps)
     finally:
@@ -574,7 +577,7 @@ def run_in_process(run: _Run, context: Context) -> float:
                               run.args.executor)
     wall_time = 0.0
     try:
-        wall_time = _spin(run, executor, nodes['mission'])
+        wall_time = _spin(run, executor, nodes['mission'], nodes[PLANT_NODE])
     finally:
         run.finish(nodes['mission'], wall_time)
         close(executor, nodes)

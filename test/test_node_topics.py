@@ -22,6 +22,7 @@ import sys
 from types import SimpleNamespace
 
 from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.plant_base import PlantDivergedError
 from auv_mpc_ros.core.plants import initial_state, make_plant
 from auv_mpc_ros.core.vehicle import Commands, VehicleState
 from auv_mpc_ros.nodes import conversions, qos
@@ -289,3 +290,20 @@ def test_setpoint_cli_reaches_a_running_controller(ros):
     finally:
         process.kill()
         process.wait()
+
+
+def test_a_failing_plant_stops_and_the_node_lives_on(ros):
+    probe = Probe(ros)
+    odom = probe.record(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS, lambda message: [
+        probe.commands[axis].publish(Float64(data=0.0)) for axis in qos.COMMAND_TOPICS])
+    node = plant(ros, lockstep=True)
+
+    def diverge(commands, duration):
+        raise PlantDivergedError('pitch near 90 deg')
+
+    node.plant.step = diverge
+    assert ros.spin(lambda: node.stopped)
+    assert node.instant == 0
+    count = len(odom)
+    ros.spin(lambda: False, timeout=0.3)
+    assert len(odom) == count  # nothing more is published, no exception escaped

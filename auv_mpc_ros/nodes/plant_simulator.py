@@ -123,7 +123,8 @@ class PlantSimulator(Node):
         self._waiting = set()
         self._instant_messages = ()
         self._instant_started = self._last_sent = 0.0
-        self._stopped = False
+        #: True once the plant has failed (diverged): it no longer steps or publishes.
+        self.stopped = False
         #: Wall period of the steady-clock timer: real-time step, or lockstep watchdog (s).
         self.tick = 1.0 / self.params['publish_rate']
         self.create_timer(self.tick, self._on_watchdog if self.lockstep else self.step,
@@ -156,7 +157,7 @@ class PlantSimulator(Node):
 
     def step(self) -> None:
         """Real-time tick: integrate one publish period with the held commands, publish."""
-        if self._stopped:
+        if self.stopped:
             return
         try:
             self.plant.step(self.commands, self.tick)
@@ -197,7 +198,7 @@ class PlantSimulator(Node):
         self._start_instant()
 
     def _stop(self, error: Exception) -> None:
-        self._stopped = True
+        self.stopped = True
         self._waiting = set()
         self.get_logger().error(f'plant stopped at t = {self.plant.time:.3f} s: {error}')
 
