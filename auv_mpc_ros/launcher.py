@@ -27,6 +27,7 @@ is written as CSV + PNG with the headless simulator's writers.
 import argparse
 from dataclasses import replace
 import functools
+import json
 import math
 import os
 from pathlib import Path
@@ -40,7 +41,8 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, match_plant, node_name
 from auv_mpc_ros.core.config import default_params_file, load_params
 from auv_mpc_ros.core.controller import StepResult, StepStatus
-from auv_mpc_ros.core.metrics import params_limits
+from auv_mpc_ros.core.metrics import metrics_table, params_limits, run_report, \
+    trajectory_metrics
 from auv_mpc_ros.core.plotting import plot_trajectory, write_csv
 from auv_mpc_ros.core.scenarios import (AxisSchedule, load_scenario, Scenario, scenario_names,
                                         Schedule, SETPOINT_NAMES)
@@ -494,12 +496,18 @@ class _Run:
         trajectory = mission.trajectory(self.plant, self.params[PLANT_NODE]['integration_step'],
                                         wall_time, rows)
         self.args.out.mkdir(parents=True, exist_ok=True)
+        limits = params_limits(self.params)
         write_csv(trajectory, self.args.out / 'trajectory.csv')
-        plot_trajectory(trajectory, self.args.out, params_limits(self.params))
+        plot_trajectory(trajectory, self.args.out, limits)
         missing = int(np.isnan(trajectory.measured[:, 0]).sum())
+        if not missing:  # as auv_mpc_sim: metrics.json and the table
+            metrics = trajectory_metrics(trajectory, limits)
+            with open(self.args.out / 'metrics.json', 'w') as stream:
+                json.dump(run_report(trajectory, metrics), stream, indent=2)
+            print(metrics_table(metrics), file=sys.stderr)
         print(f'wrote {rows} control instants to {self.args.out}'
-              + (f' ({missing} not received: the log fell behind)' if missing else ''),
-              file=sys.stderr)
+              + (f' ({missing} not received: the log fell behind; no metrics)'
+                 if missing else ''), file=sys.stderr)
 
 
 def _spin(run: _Run, executor: Executor, mission: Mission,
