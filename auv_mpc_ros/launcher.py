@@ -62,7 +62,6 @@ from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 from sensor_msgs.msg import JointState
@@ -79,7 +78,7 @@ CHILD_COMMANDS = {PLANT_NODE: ['auv_mpc_ros.nodes.plant_simulator'],
 #: Executors of the in-process mode by ``--executor`` name.
 EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
 #: The mission's /diagnostics subscription: deep, three controllers report each instant.
-_DIAGNOSTICS_LOG_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+_DIAGNOSTICS_LOG_QOS = qos.reliable(100)
 _NANOSECONDS = 1e9
 
 

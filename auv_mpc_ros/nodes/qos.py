@@ -38,23 +38,20 @@ SETPOINT_TOPICS = {axis: f'setpoint/{SETPOINT_FIELDS[axis]}' for axis in AXES}
 #: Command topic per axis: cmd/thrust, cmd/rudder, cmd/stern_plane.
 COMMAND_TOPICS = {axis: f'cmd/{COMMAND_FIELDS[axis]}' for axis in AXES}
 
+
+def reliable(depth: int, durability=DurabilityPolicy.VOLATILE) -> QoSProfile:
+    """Return a RELIABLE, KEEP_LAST ``depth`` profile with ``durability``."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE, durability=durability)
+
+
 #: Odometry and actuator state: reliable, the last 10 samples.
-STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                       reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.VOLATILE)
+STATE_QOS = reliable(10)
 #: Set points: latched (a late subscriber still gets the last one).
-SETPOINT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+SETPOINT_QOS = reliable(1, DurabilityPolicy.TRANSIENT_LOCAL)
 #: Actuator commands: reliable, only the newest matters.
-COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.VOLATILE)
+COMMAND_QOS = reliable(1)
 #: /clock: reliable publisher, compatible with rclpy's best-effort TimeSource subscription.
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                       reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.VOLATILE)
+CLOCK_QOS = reliable(1)
 #: /diagnostics, as diagnostic_updater publishes it.
-DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                             reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.VOLATILE)
+DIAGNOSTICS_QOS = reliable(10)
