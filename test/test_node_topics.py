@@ -307,3 +307,18 @@ def test_a_failing_plant_stops_and_the_node_lives_on(ros):
     count = len(odom)
     ros.spin(lambda: False, timeout=0.3)
     assert len(odom) == count  # nothing more is published, no exception escaped
+
+
+def test_a_stale_state_is_reported(ros):
+    probe = Probe(ros)
+    diagnostics = probe.record(DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
+    node = controller(ros, 'depth', use_sim_time=True)
+    probe.setpoints['depth'].publish(Float64(data=10.0))
+    probe.publish_state(VehicleState(down=5.0), 0)
+    probe.clock.publish(Clock(clock=conversions.time_message(NS)))  # 1 s later
+    assert ros.spin(lambda: node.state is not None and node.setpoint == 10.0
+                    and node.get_clock().now().nanoseconds == NS)
+    assert node.step() is not None  # still commands, but says the state is stale
+    assert ros.spin(lambda: any(d.status[0].level == DiagnosticStatus.WARN
+                                and '1.00 s old' in d.status[0].message
+                                for d in diagnostics))
