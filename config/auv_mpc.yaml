@@ -5,8 +5,20 @@
 # heading clockwise from north; a positive rudder yaws to port, a positive stern plane
 # pitches the nose down.
 
-plant_simulator:
+# "/**" holds what every node shares; "/**/<node>" matches that node in any namespace
+# (the nodes run in /auv by default).
+
+/**:
   ros__parameters:
+    control_period: 0.2          # s, MPC sample time Ts (Table II) and lockstep period
+    lockstep: false              # true: deterministic sim-time lockstep (the launcher's
+                                 # default); false: real time, controllers on 5 Hz timers
+
+/**/plant_simulator:
+  ros__parameters:
+    lockstep_timeout: 10.0       # s of wall time the plant waits for the commands of an
+                                 # instant before it advances with the held ones
+    lockstep_axes: [speed, steering, depth]  # controllers the plant waits for
     plant: remus100              # linear (the paper's decoupled models) | remus100 (6-DOF)
     integration_step: 0.01       # s, fixed-step RK4 (remus100) / exact ZOH step (linear)
     publish_rate: 50.0           # Hz, odom in real-time mode
@@ -36,9 +48,8 @@ plant_simulator:
                                  # trim; Prestero's REMUS is +7.0 N (306 N), which needs
                                  # about -8.7 deg of stern plane to fly level at 1.54 m/s
 
-speed_controller:
+/**/speed_controller:
   ros__parameters:
-    control_period: 0.2          # s, MPC sample time Ts (Table II)
     model:
       mass: 31.41                # kg, m - X_u' (REMUS 100)
       damping: 4.99              # kg/s, tangent of the quadratic drag at 1.54 m/s
@@ -61,9 +72,8 @@ speed_controller:
       min: 0.0                   # m/s
       max: 2.5                   # m/s
 
-steering_controller:
+/**/steering_controller:
   ros__parameters:
-    control_period: 0.2
     model:
       source: remus100           # paper (eq. 6 matrices, for the linear plant) | remus100
                                  # (its linearisation at 1.54 m/s, for the remus100 plant)
@@ -82,9 +92,8 @@ steering_controller:
       input_max: 0.237           # rad
       input_rate_max: 0.1        # rad per control period
 
-depth_controller:
+/**/depth_controller:
   ros__parameters:
-    control_period: 0.2
     model:
       source: remus100           # paper (eq. 8 matrices) | remus100, as for steering
       actuator_time_constant: 0.1  # s, stern-plane servo lag in the MPC model (0.0: none)

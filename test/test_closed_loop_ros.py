@@ -43,10 +43,6 @@ START = Setpoints(speed=1.54, heading=0.0, depth=0.0)
 TARGET = Setpoints(speed=1.2, heading=math.pi / 2, depth=30.0)
 #: Tolerances over the last second: depth (m), heading (rad), speed (m/s).
 TOLERANCE = Setpoints(speed=0.05, heading=math.radians(1.0), depth=0.5)
-# Samples on which the ROS and the headless runs are compared at floating-point noise.
-# Odometry carries the attitude as a quaternion, so the controllers see it to ~1e-16;
-# remus100's depth loop amplifies that by ~10 % per step, so it is compared over 10 s.
-EQUAL_ROWS = {'linear': None, 'remus100': 50}
 
 
 def namespace() -> str:
@@ -72,15 +68,14 @@ def assert_reached(trajectory, target: Setpoints, tolerance: Setpoints):
     assert np.abs(state['u'] - target.speed).max() < tolerance.speed
 
 
-def assert_equal_to_headless(trajectory, headless, rows=None):
-    rows = slice(0, rows)
+def assert_equal_to_headless(trajectory, headless):
+    # The headless run gets its measurements through the same quaternion round trip as
+    # the ROS controllers (through_odometry), so the two must agree bit for bit.
     np.testing.assert_array_equal(trajectory.time, headless.time)
     np.testing.assert_array_equal(trajectory.setpoints, headless.setpoints)
-    for name in ('state', 'measured', 'commands'):
-        np.testing.assert_allclose(getattr(trajectory, name)[rows],
-                                   getattr(headless, name)[rows], rtol=0.0, atol=1e-9,
-                                   err_msg=name)
-    np.testing.assert_array_equal(trajectory.status[rows], headless.status[rows])
+    for name in ('state', 'measured', 'commands', 'status'):
+        np.testing.assert_array_equal(getattr(trajectory, name), getattr(headless, name),
+                                      err_msg=name)
 
 
 @pytest.mark.parametrize('plant, duration', [('linear', 60.0), ('remus100', 120.0)])
@@ -90,7 +85,7 @@ def test_closed_loop_reaches_the_setpoints_like_the_headless_sim(plant, duration
     trajectory = fly(scenario, steps, plant)
     assert trajectory.n_steps == steps
     assert_reached(trajectory, TARGET, TOLERANCE)
-    assert_equal_to_headless(trajectory, run_scenario(scenario, plant), EQUAL_ROWS[plant])
+    assert_equal_to_headless(trajectory, run_scenario(scenario, plant, through_odometry=True))
 
 
 def test_reruns_are_identical_and_schedules_match_the_headless_sim():
@@ -98,7 +93,7 @@ def test_reruns_are_identical_and_schedules_match_the_headless_sim():
     steps = round(scenario.duration / 0.2)
     first, second = fly(scenario, steps, 'linear'), fly(scenario, steps, 'linear')
     assert first.same_as(second)
-    assert_equal_to_headless(first, run_scenario(scenario, 'linear'))
+    assert_equal_to_headless(first, run_scenario(scenario, 'linear', through_odometry=True))
 
 
 def test_the_events_executor_flies_the_same_trajectory():

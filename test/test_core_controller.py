@@ -20,7 +20,8 @@ from auv_mpc_ros.core import controller as controller_module
 from auv_mpc_ros.core.autopilot import controller_from_params, match_plant, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.controller import (
-    Controller, InputLimits, MpcSettings, StateLimit, StepStatus, wrap_angle)
+    Controller, InputLimits, MpcSettings, StateLimit, StepStatus)
+from auv_mpc_ros.core.frames import wrap_angle
 from auv_mpc_ros.core.models import depth_model, steering_model
 import numpy as np
 import pytest

@@ -69,8 +69,11 @@ def load_params(path: Optional[os.PathLike] = None) -> Dict[str, Dict[str, Any]]
     """
     Read a ROS 2 params file into ``{node_name: {dotted_name: value}}``.
 
-    Parameters under the wildcard ``/**`` are merged into every node (node
-    values win).  Raises ValueError naming the file when it is not a params file.
+    Node sections may be written as ROS 2 matches them: ``/**/depth_controller``
+    (any namespace), ``/auv/depth_controller`` or ``depth_controller``; each is
+    keyed by the bare node name.  Parameters under the wildcard ``/**`` are merged
+    into every node (node values win).  Raises ValueError naming the file when it
+    is not a params file or names a node twice.
     """
     path = Path(path) if path is not None else default_params_file()
     with open(path) as stream:
@@ -84,7 +87,11 @@ def load_params(path: Optional[os.PathLike] = None) -> Dict[str, Dict[str, Any]]
     for node, section in document.items():
         if not isinstance(section, dict) or not isinstance(section.get('ros__parameters'), dict):
             raise ValueError(f'{path}: node {node!r} has no ros__parameters map')
-        nodes[node.lstrip('/')] = flatten(section['ros__parameters'])
+        name = str(node).strip('/')
+        name = name if name == '**' else name.rsplit('/', 1)[-1]
+        if name in nodes:
+            raise ValueError(f'{path}: node {name!r} has more than one section')
+        nodes[name] = flatten(section['ros__parameters'])
     shared = nodes.pop('**', {})
     return {node: {**shared, **params} for node, params in nodes.items()}
 

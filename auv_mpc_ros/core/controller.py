@@ -40,6 +40,7 @@ import numpy as np
 from scipy.linalg import solve_triangular
 
 from .design import design_discrete, discrete_prediction, MpcDesign
+from .frames import wrap_angle
 from .models import LinearModel
 
 #: DAQP's "infinite" bound.
@@ -47,12 +48,6 @@ _INFINITY = 1e30
 #: Constraint violation (in the constraint's units) tolerated before solving the QP.
 _FEASIBILITY_TOLERANCE = 1e-9
 _DAQP_OPTIMAL = 1
-
-
-def wrap_angle(angle: float) -> float:
-    """Wrap an angle (rad) to (-pi, pi]."""
-    wrapped = math.remainder(angle, 2.0 * math.pi)
-    return math.pi if wrapped == -math.pi else wrapped
 
 
 @dataclass(frozen=True)

@@ -28,15 +28,22 @@ Quaternions are (x, y, z, w), as in ``geometry_msgs/Quaternion``.  All
 functions take scalars or numpy arrays (element-wise) and use radians.
 """
 
+from dataclasses import replace
+import math
 from typing import Tuple
 
 import numpy as np
+
+from .vehicle import VehicleState
 
 Triple = Tuple[float, float, float]
 
 
 def wrap_angle(angle):
-    """Wrap an angle (rad) into (-pi, pi]; element-wise for arrays."""
+    """Wrap an angle (rad) into (-pi, pi]; element-wise for arrays, a float for a number."""
+    if isinstance(angle, (float, int)):  # the controllers' per-step path: no array overhead
+        wrapped = math.remainder(angle, 2.0 * math.pi)
+        return math.pi if wrapped <= -math.pi else wrapped
     return np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
 
 
@@ -86,3 +93,16 @@ def euler_from_quaternion(x, y, z, w) -> Triple:
     pitch = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
     yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return wrap_angle(roll), pitch, wrap_angle(yaw)
+
+
+def through_odometry(state: VehicleState) -> VehicleState:
+    """
+    Return ``state`` as a controller receives it from a ROS ``nav_msgs/Odometry``.
+
+    Positions and velocities cross the NED <-> ENU swaps exactly; the attitude
+    travels as an ENU quaternion and comes back rounded at ~1e-16 rad.  The
+    headless simulator applies this to reproduce the ROS loop bit for bit.
+    """
+    roll, pitch, yaw = swap_euler(*euler_from_quaternion(*quaternion_from_euler(
+        *swap_euler(state.roll, state.pitch, state.yaw))))
+    return replace(state, roll=float(roll), pitch=float(pitch), yaw=float(yaw))

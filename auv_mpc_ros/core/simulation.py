@@ -28,6 +28,7 @@ from typing import Any, Callable, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
+from . import frames
 from .autopilot import Autopilot, AXES, COMMAND_FIELDS, match_plant, SETPOINT_FIELDS
 from .config import load_params
 from .plants import initial_state as trimmed_state, make_plant
@@ -150,7 +151,8 @@ def initial_state(plant: Plant, scenario: Scenario) -> VehicleState:
 
 def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
              duration: Optional[float] = None, plant_name: str = '',
-             progress: Optional[Callable[[int, int], None]] = None) -> Trajectory:
+             progress: Optional[Callable[[int, int], None]] = None,
+             through_odometry: bool = False) -> Trajectory:
     """
     Fly ``plant`` with ``autopilot`` over ``scenario`` and log every control instant.
 
@@ -159,7 +161,8 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     1. ``plant.reset(initial_state(plant, scenario))`` (time 0, noise re-seeded),
        then ``autopilot.reset()``.
     2. For k = 0 .. n-1, at t_k = k * Ts (computed as a product, never summed):
-       ``measured = plant.measure()``;
+       ``measured = plant.measure()`` (the autopilot sees it through
+       :func:`~auv_mpc_ros.core.frames.through_odometry` if asked);
        ``setpoints = scenario.schedule`` at t_k (``Schedule.sample``);
        ``commands, results = autopilot.step(measured, setpoints)``;
        log row k (true state before the step, measured, set points,
@@ -179,6 +182,9 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     :param plant_name: recorded in the trajectory (for plots and reports).
     :param progress: called as ``progress(k, n)`` about
         :data:`PROGRESS_REPORTS` times, after step k of n.
+    :param through_odometry: give the autopilot the measured state as the ROS
+        controllers receive it (attitude through a quaternion), so that the
+        trajectory equals the ROS lockstep run bit for bit.
     """
     period = autopilot.control_period
     n = control_steps(scenario.duration if duration is None else duration, period)
@@ -201,7 +207,8 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     state = plant.state
     for k in range(n):
         measured = plant.measure()
-        commands, results = autopilot.step(measured, Setpoints(*setpoint_rows[k]))
+        seen = frames.through_odometry(measured) if through_odometry else measured
+        commands, results = autopilot.step(seen, Setpoints(*setpoint_rows[k]))
         state_log[k] = _state_values(state)
         measured_log[k] = _state_values(measured)
         command_log[k] = _command_values(commands)
@@ -251,7 +258,8 @@ def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optio
 def run_scenario(scenario: Union[str, Scenario], plant_name: Optional[str] = None,
                  params: Optional[Mapping[str, Mapping[str, Any]]] = None,
                  duration: Optional[float] = None, seed: Optional[int] = None,
-                 progress: Optional[Callable[[int, int], None]] = None) -> Trajectory:
+                 progress: Optional[Callable[[int, int], None]] = None,
+                 through_odometry: bool = False) -> Trajectory:
     """
     Simulate a scenario (by name, with the plant's overrides, or given) on a fresh closed loop.
 
@@ -260,11 +268,11 @@ def run_scenario(scenario: Union[str, Scenario], plant_name: Optional[str] = Non
     :param params: params-file contents; default :func:`load_params` of the shipped file.
     :param duration: run length (s) instead of the scenario's.
     :param seed: sensor-noise seed instead of ``plant_simulator.seed``.
-    :param progress: passed to :func:`simulate`.
+    :param progress: passed to :func:`simulate`, as is ``through_odometry``.
     """
     params = load_params() if params is None else params
     plant, autopilot, plant_name = build_closed_loop(params, plant_name, seed)
     if isinstance(scenario, str):
         scenario = load_scenario(scenario, plant_name)
     return simulate(plant, autopilot, scenario, duration=duration, plant_name=plant_name,
-                    progress=progress)
+                    progress=progress, through_odometry=through_odometry)
