@@ -25,7 +25,9 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numba</exec_depend>
-  <!-- DAQP (dual active-set QP solver) has no apt package; rosdep installs it with pip. -->
+  <!-- DAQP (dual active-set QP solver, chosen by bench/bench_qp.py) has no apt package.
+       The key follows rosdistro's "<name>-pip" convention; if your rosdep sources do not
+       know it, `pip install daqp` (setup.py declares it too). -->
   <exec_depend>python3-daqp-pip</exec_depend>
 
   <test_depend>ament_flake8</test_depend>
