@@ -47,6 +47,7 @@
     net_buoyancy: 0.0            # N, buoyancy - weight of remus100 (weight 299 N); 0.0 = neutral
                                  # trim; Prestero's REMUS is +7.0 N (306 N), which needs
                                  # about -8.7 deg of stern plane to fly level at 1.54 m/s
+    diagnostics_period: 1.0      # s of wall time between the plant's /diagnostics statuses
 
 /**/speed_controller:
   ros__parameters:
@@ -68,6 +69,9 @@
       input_min: 0.0             # N
       input_max: 11.0            # N
       input_rate_max: 2.0        # N per control period
+    failsafe:
+      command: 0.0               # N, thrust while the state is stale (propeller stopped)
+      stale_periods: 3.0         # control periods without a valid state before the failsafe
     setpoint:
       min: 0.0                   # m/s
       max: 2.5                   # m/s
@@ -78,6 +82,7 @@
       source: remus100           # paper (eq. 6 matrices, for the linear plant) | remus100
                                  # (its linearisation at 1.54 m/s, for the remus100 plant)
       actuator_time_constant: 0.1  # s, rudder servo lag in the MPC model (0.0: none)
+      schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
     mpc:
       laguerre_pole: 0.5
       laguerre_terms: 5
@@ -91,12 +96,16 @@
       input_min: -0.237          # rad
       input_max: 0.237           # rad
       input_rate_max: 0.1        # rad per control period
+    failsafe:
+      command: 0.0               # rad, rudder while the state is stale (centred)
+      stale_periods: 3.0         # control periods without a valid state before the failsafe
 
 /**/depth_controller:
   ros__parameters:
     model:
       source: remus100           # paper (eq. 8 matrices) | remus100, as for steering
       actuator_time_constant: 0.1  # s, stern-plane servo lag in the MPC model (0.0: none)
+      schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
     mpc:
       laguerre_pole: 0.5
       laguerre_terms: 5
@@ -115,6 +124,15 @@
       depth_min: 0.0             # m, the surface
       depth_min_penalty: 10000.0 # slack weight: lets the ~1 cm inverse response of a dive
                                  # from the surface (RHP zero at +3.42) violate depth_min
+    failsafe:
+      command: -0.1              # rad, stern plane in the failsafe: negative = rise (nose up,
+                                 # -5.7 deg), so a positively buoyant vehicle surfaces
+      stale_periods: 3.0         # control periods without a valid state before the failsafe
+    envelope:
+      abort_pitch: 0.5236        # rad (30 deg): |pitch| above it puts the depth axis in failsafe
+      depth_margin: 5.0          # m below setpoint.max (the rating) that also aborts
+      pitch_hysteresis: 0.0873   # rad (5 deg): back to control below abort_pitch - this
+      depth_hysteresis: 2.0      # m: back to control above setpoint.max + depth_margin - this
     setpoint:
       min: 0.0                   # m
       max: 100.0                 # m, REMUS 100 depth rating

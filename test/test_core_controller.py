@@ -200,3 +200,22 @@ def test_absurd_but_finite_measurements_never_produce_a_nan_command():
     assert math.isfinite(result.input)
     assert controller.limits.lower <= result.input <= controller.limits.upper
     assert result.status is StepStatus.FALLBACK
+
+
+def test_a_failing_state_constrained_qp_falls_back_to_the_input_limits_only(monkeypatch):
+    real_solve = controller_module.daqp.solve
+    calls = []
+
+    def fails_once(*args, **kwargs):
+        calls.append(args)
+        if len(calls) == 1:
+            return np.zeros(args[0].shape[0]), 0.0, -1, {'lam': np.zeros(args[3].size)}
+        return real_solve(*args, **kwargs)
+
+    monkeypatch.setattr(controller_module.daqp, 'solve', fails_once)
+    controller = axis_controller('depth')
+    result = controller.step([0.0, 0.0, 0.0, 0.0], 100.0)
+    assert len(calls) == 2
+    assert result.status is StepStatus.FALLBACK
+    assert 'input limits only' in result.message
+    assert 0.0 < abs(result.input) <= controller.limits.rate

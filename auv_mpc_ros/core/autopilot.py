@@ -20,6 +20,7 @@ paper's subsystem model, owns one :class:`Controller`, and writes one actuator
 command.  The same objects drive the headless simulator and the ROS nodes.
 """
 
+from bisect import bisect
 from dataclasses import dataclass
 from functools import lru_cache
 import math
@@ -29,7 +30,8 @@ from typing import Any, Callable, Dict, Mapping, Optional, Tuple
 import numpy as np
 
 from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
-from .models import depth_model, LinearModel, speed_model, steering_model, with_actuator_lag
+from .models import (
+    depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag)
 from .remus100 import linearise, Remus100Plant
 from .vehicle import Commands, Setpoints, VehicleState
 
@@ -52,27 +54,32 @@ VEHICLE_FIELDS = {'u': 'u', 'v': 'v', 'r': 'r', 'psi': 'yaw', 'w': 'w', 'q': 'q'
 PLANT_MODEL_SOURCES = {'linear': 'paper', 'remus100': 'remus100'}
 
 
-@lru_cache(maxsize=1)
-def _remus100_models() -> Dict[str, LinearModel]:
-    return linearise(Remus100Plant())
+@lru_cache(maxsize=None)
+def _remus100_models(speed: float) -> Dict[str, LinearModel]:
+    return linearise(Remus100Plant(), speed)
 
 
-def _speed_model(params: Mapping) -> LinearModel:
+def _speed_model(params: Mapping, speed: float) -> LinearModel:
     # Position is unobservable from u (zero gain): the controller uses the [u] part.
     return speed_model(params['model.mass'], params['model.damping'],
                        params['model.thrust_deduction']).select(['u'])
 
 
-def _fin_model(axis: str) -> Callable[[Mapping], LinearModel]:
-    """Steering or depth model from ``model.source``: the paper's matrices or remus100's."""
-    sources = {'paper': {'steering': steering_model, 'depth': depth_model}[axis],
-               'remus100': lambda: _remus100_models()[axis]}
+def _fin_model(axis: str) -> Callable[[Mapping, float], LinearModel]:
+    """
+    Steering or depth model from ``model.source``: the paper's matrices or remus100's.
 
-    def build(params: Mapping) -> LinearModel:
+    The remus100 model is its linearisation at the given surge speed; the paper
+    gives only the one at 1.54 m/s.
+    """
+    sources = {'paper': lambda speed: {'steering': steering_model, 'depth': depth_model}[axis](),
+               'remus100': lambda speed: _remus100_models(speed)[axis]}
+
+    def build(params: Mapping, speed: float) -> LinearModel:
         source = params['model.source']
         if source not in sources:
             raise ValueError(f'model.source must be one of {sorted(sources)}, got {source!r}')
-        return sources[source]()
+        return sources[source](speed)
     return build
 
 
@@ -107,33 +114,48 @@ def _depth_limits(params: Mapping) -> Tuple[StateLimit, ...]:
 class AxisSpec:
     """How one axis builds its model and state limits from its params."""
 
-    build_model: Callable[[Mapping], LinearModel]
+    build_model: Callable[[Mapping, float], LinearModel]
     build_state_limits: Callable[[Mapping], Tuple[StateLimit, ...]]
     wrap_output: bool
+    schedulable: bool
 
 
 AXIS_SPECS = {
-    'speed': AxisSpec(_speed_model, lambda params: (), False),
-    'steering': AxisSpec(_fin_model('steering'), lambda params: (), True),
-    'depth': AxisSpec(_fin_model('depth'), _depth_limits, False),
+    'speed': AxisSpec(_speed_model, lambda params: (), False, False),
+    'steering': AxisSpec(_fin_model('steering'), lambda params: (), True, True),
+    'depth': AxisSpec(_fin_model('depth'), _depth_limits, False, True),
 }
 
 
 class AxisController:
-    """One autopilot axis: a :class:`Controller` wired to the vehicle state and a command."""
+    """
+    One autopilot axis: a :class:`Controller` wired to the vehicle state and a command.
+
+    With a speed schedule, the axis holds one controller per design speed and
+    flies with the one designed nearest the measured surge speed, handing the
+    memory over when it switches (fin effectiveness grows with u^2, so one design
+    cannot fly the whole speed range of a directionally unstable vehicle).
+    """
 
     def __init__(self, axis: str, controller: Controller,
-                 setpoint_range: Tuple[float, float] = (-math.inf, math.inf)):
+                 setpoint_range: Tuple[float, float] = (-math.inf, math.inf),
+                 schedule: Mapping[float, Controller] = None):
         """
         Wrap ``controller`` for ``axis``.
 
         :param setpoint_range: accepted set points (output unit), for input validation.
+        :param schedule: optional controllers by design surge speed (m/s); the axis
+            starts with ``controller`` and switches to the nearest one each step.
         """
         self.axis = axis
         self.command_field = COMMAND_FIELDS[axis]
         self.setpoint_field = SETPOINT_FIELDS[axis]
         self.controller = controller
         self.setpoint_range = setpoint_range
+        self.schedule = dict(sorted((schedule or {}).items()))
+        speeds = list(self.schedule)
+        self._switch_speeds = [0.5 * (a + b) for a, b in zip(speeds, speeds[1:])]
+        self._scheduled = list(self.schedule.values())
         # Reads the model state and the actuator position in one call (a hot path).
         self._read = attrgetter(*(VEHICLE_FIELDS[name] for name in controller.model.state_names),
                                 self.command_field)
@@ -144,6 +166,11 @@ class AxisController:
 
     def step(self, state: VehicleState, setpoint: float) -> StepResult:
         """Command (input unit) for the coming control period from the measured state."""
+        if self._scheduled and math.isfinite(state.u):
+            nearest = self._scheduled[bisect(self._switch_speeds, abs(state.u))]
+            if nearest is not self.controller:
+                nearest.take_memory(self.controller)
+                self.controller = nearest
         values = self._read(state)
         return self.controller.step(values[:-1], setpoint, applied_input=values[-1])
 
@@ -158,10 +185,13 @@ def _require(params: Mapping, names) -> None:
         raise ValueError(f'missing parameter(s): {", ".join(missing)}')
 
 
-def controller_from_params(axis: str, params: Mapping) -> Controller:
+def controller_from_params(axis: str, params: Mapping,
+                           speed: float = NOMINAL_SPEED) -> Controller:
     """
     Build the :class:`Controller` of ``axis`` from its flat params-file section.
 
+    :param speed: surge speed (m/s) of the model's operating point, where the
+        model source has more than one (remus100).
     Raises ValueError naming the offending parameter(s).
     """
     if axis not in AXIS_SPECS:
@@ -186,7 +216,7 @@ def controller_from_params(axis: str, params: Mapping) -> Controller:
     except KeyError as error:
         raise ValueError(f'missing parameter: {error.args[0]}') from None
     try:
-        model = spec.build_model(params)
+        model = spec.build_model(params, speed)
         lag = params.get('model.actuator_time_constant', 0.0)
         if lag > 0.0:
             model = with_actuator_lag(model, lag)
@@ -198,13 +228,25 @@ def controller_from_params(axis: str, params: Mapping) -> Controller:
 
 
 def build_axis_controller(axis: str, params: Mapping) -> AxisController:
-    """Build the :class:`AxisController` of ``axis`` from its flat params-file section."""
+    """
+    Build the :class:`AxisController` of ``axis`` from its flat params-file section.
+
+    Steering and depth on the remus100 model are scheduled on the surge speeds of
+    ``model.schedule_speeds`` (m/s) when given; the paper's model has one speed.
+    """
     controller = controller_from_params(axis, params)
     setpoint_range = (params.get('setpoint.min', -math.inf), params.get('setpoint.max', math.inf))
     if not setpoint_range[0] < setpoint_range[1]:
         raise ValueError(f'{node_name(axis)}: need setpoint.min < setpoint.max, got '
                          f'{setpoint_range}')
-    return AxisController(axis, controller, setpoint_range)
+    speeds = params.get('model.schedule_speeds', ())
+    if not (AXIS_SPECS[axis].schedulable and params.get('model.source') == 'remus100'):
+        speeds = ()
+    if not all(isinstance(s, (int, float)) and 0.3 <= s <= 3.0 for s in speeds):
+        raise ValueError(f'{node_name(axis)}: model.schedule_speeds must be surge speeds in '
+                         f'[0.3, 3.0] m/s, got {speeds}')
+    schedule = {float(s): controller_from_params(axis, params, float(s)) for s in speeds}
+    return AxisController(axis, controller, setpoint_range, schedule)
 
 
 class Autopilot:

@@ -249,6 +249,12 @@ class Controller:
         self._qp_blower = np.concatenate([np.zeros(n_slack),
                                           np.full(self._G.shape[0], -_INFINITY)])
         self._n_slack = n_slack
+        # Fallback QP with the hard rows only (input magnitude and rate): always feasible.
+        hard = slack_of_row == -1
+        self._hard_H = np.eye(terms)
+        self._hard_A = np.ascontiguousarray(G_xi[hard])
+        self._hard_rows = hard
+        self._hard_blower = np.full(int(hard.sum()), -_INFINITY)
         self._omega_factor_inverse = solve_triangular(U, np.eye(terms))
 
     def reset(self, previous_input: Optional[float] = None) -> None:
@@ -263,6 +269,12 @@ class Controller:
         self._previous_state = None
         self._previous_input = previous_input
         self._sense = np.zeros(self._qp_blower.size, dtype=np.int32)
+
+    def take_memory(self, other: 'Controller') -> None:
+        """Continue from ``other``'s memory (previous state and input): a bumpless hand-over."""
+        self._previous_state = other._previous_state
+        self._previous_input = other._previous_input
+        self._sense[:] = 0
 
     @property
     def previous_input(self) -> Optional[float]:
@@ -321,15 +333,23 @@ class Controller:
         margins = moves[1:]
         margins += self._h0
         if margins.min() < -_FEASIBILITY_TOLERANCE:
-            solution = self._solve_qp(context[:n], self._h0 + self._H @ context)
-            if solution is None:
-                status, message = StepStatus.FALLBACK, 'QP solver failed: saturated law used'
-            else:
+            h = self._h0 + self._H @ context
+            solution = self._solve_qp(context[:n], h)
+            if solution is not None:
                 eta, active, slack = solution
                 delta_u = self.design.L0 @ eta
                 status = StepStatus.CONSTRAINED
                 if slack > 1e-6:
                     message = f'state limit softened by {slack:.3g}'
+            else:
+                status = StepStatus.FALLBACK
+                solution = self._solve_input_limited_qp(context[:n], h)
+                if solution is None:
+                    message = 'QP solver failed: saturated law used'
+                else:
+                    eta, active = solution
+                    delta_u = self.design.L0 @ eta
+                    message = 'QP with state limits failed: input limits only this step'
         delta_u = float(delta_u)
         if math.isnan(delta_u):  # inf - inf from absurd (finite) measurements
             delta_u, status, message = 0.0, StepStatus.FALLBACK, 'numerical overflow: input held'
@@ -340,18 +360,35 @@ class Controller:
         return StepResult(u, status, active, time.perf_counter() - start, slack, message)
 
     def _solve_qp(self, x: np.ndarray, h: np.ndarray):
+        """Solve the full QP; return (eta, active count, max slack) or None on failure."""
         f = np.concatenate([self._qp_f_slack, self._qp_linear @ x])
         bupper = np.concatenate([np.full(self._n_slack, _INFINITY), h])
-        try:
-            z, _, exitflag, info = daqp.solve(self._qp_H, f, self._qp_A, bupper,
-                                              self._qp_blower, self._sense)
-        except Exception:  # noqa: B902 - a solver error must never escape a control step
-            return None
-        if exitflag != _DAQP_OPTIMAL or not np.all(np.isfinite(z)):
+        solution = _daqp(self._qp_H, f, self._qp_A, bupper, self._qp_blower, self._sense)
+        if solution is None:
             self._sense[:] = 0
             return None
-        active = np.asarray(info['lam']) != 0.0
+        z, active = solution
         self._sense = active.astype(np.int32)
         slack = z[:self._n_slack]
         eta = self._omega_factor_inverse @ z[self._n_slack:]
         return eta, int(active.sum()), float(slack.max()) if slack.size else 0.0
+
+    def _solve_input_limited_qp(self, x: np.ndarray, h: np.ndarray):
+        """Solve with the input magnitude and rate rows only; (eta, active count) or None."""
+        solution = _daqp(self._hard_H, self._qp_linear @ x, self._hard_A, h[self._hard_rows],
+                         self._hard_blower, None)
+        if solution is None:
+            return None
+        xi, active = solution
+        return self._omega_factor_inverse @ xi, int(active.sum())
+
+
+def _daqp(H, f, A, bupper, blower, sense):
+    """Call DAQP; return (solution, active-set mask) or None, never raising."""
+    try:
+        z, _, exitflag, info = daqp.solve(H, f, A, bupper, blower, sense)
+    except Exception:  # noqa: B902 - a solver error must never escape a control step
+        return None
+    if exitflag != _DAQP_OPTIMAL or not np.all(np.isfinite(z)):
+        return None
+    return z, np.asarray(info['lam']) != 0.0

@@ -91,8 +91,10 @@ def initial_state(params: Params, plant: Plant) -> VehicleState:
     Return the trimmed start state of the ``initial.*`` parameters for ``plant``.
 
     Depth ``initial.depth`` (m), heading ``initial.heading`` (rad), surge speed
-    ``initial.speed`` (m/s), level, fins at zero and the thrust at the plant's
-    ``trim_thrust`` for that speed (N; 0 for a plant without one).
+    ``initial.speed`` (m/s) through the water, level, fins at zero and the thrust
+    at the plant's ``trim_thrust`` for that speed (N; 0 for a plant without one).
+    In a current the body velocities (over ground) carry the current too, so the
+    vehicle starts in equilibrium instead of being hit by a current step.
     """
     speed = float(params.get('initial.speed', 0.0))
     values: Dict[str, float] = {
@@ -102,5 +104,12 @@ def initial_state(params: Params, plant: Plant) -> VehicleState:
     }
     if not all(math.isfinite(value) for value in values.values()):
         raise ValueError(f'initial.* parameters must be finite, got {values}')
+    current = getattr(plant, 'current', None)
+    if current is not None:
+        north, east, down = current.ned()
+        yaw = values['yaw']
+        values['u'] += math.cos(yaw) * north + math.sin(yaw) * east
+        values['v'] = -math.sin(yaw) * north + math.cos(yaw) * east
+        values['w'] = down
     trim = getattr(plant, 'trim_thrust', None)
     return VehicleState(thrust=trim(speed) if trim is not None else 0.0, **values)
