@@ -34,7 +34,6 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 from typing import Any, Dict, List, Mapping, Optional, Sequence
 
@@ -50,8 +49,7 @@ from auv_mpc_ros.core.simulation import control_steps, Trajectory
 from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
-from auv_mpc_ros.nodes.params import ParameterError, PLANT_NODE, spin_until, \
-    write_params_file
+from auv_mpc_ros.nodes.params import ParameterError, PLANT_NODE, spin_until
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
@@ -90,21 +88,27 @@ def held_scenario(initial: Setpoints, setpoints: Setpoints, duration: float) -> 
                     description='set points held from the command line')
 
 
-def node_overrides(scenario: Scenario, sim_time: bool,
+def node_overrides(scenario: Scenario, sim_time: bool, params_file: os.PathLike,
                    plant: Optional[str] = None) -> Dict[str, List[Parameter]]:
     """
-    Parameter overrides per node name: lockstep, the plant and its start.
+    Parameter overrides per node name: lockstep, the plant, its start, matched models.
 
     Lockstep controllers are driven by the stamps of the states they receive, so
-    they need no /clock subscription (``use_sim_time`` stays false).
+    they need no /clock subscription (``use_sim_time`` stays false).  The
+    controllers' models are those :func:`plant_params` matches to the plant
+    (only the values that differ from ``params_file``).
     """
-    shared = [Parameter('lockstep', value=sim_time)]
-    plant_overrides = [Parameter('lockstep', value=sim_time)] + [
+    params = load_params(params_file)
+    matched = plant_params(params_file, plant)
+    overrides = {node: [Parameter('lockstep', value=sim_time)] + [
+        Parameter(name, value=value) for name, value in matched[node].items()
+        if params[node].get(name) != value] for node in CHILD_COMMANDS}
+    overrides[PLANT_NODE] += [
         Parameter(f'initial.{name}', value=float(getattr(scenario.initial, name)))
         for name in SETPOINT_NAMES]
     if plant is not None:
-        plant_overrides.append(Parameter('plant', value=plant))
-    return {PLANT_NODE: plant_overrides, **{node_name(axis): shared for axis in AXES}}
+        overrides[PLANT_NODE].append(Parameter('plant', value=plant))
+    return overrides
 
 
 def plant_params(params_file: os.PathLike,
@@ -127,27 +131,23 @@ def build_nodes(context: Context, params_file: os.PathLike, scenario: Scenario,
     Create the plant and the three controllers with the params file loaded.
 
     :param context: rclpy context the nodes belong to.
-    :param params_file: ROS 2 params file; see :func:`plant_params` for what the
-        nodes get.
+    :param params_file: ROS 2 params file (``/**/<node>`` sections), given to
+        every node as ``--params-file``, plus the overrides of :func:`node_overrides`.
     :param scenario: gives the plant's initial speed, heading and depth.
     :param sim_time: lockstep sim time (the plant publishes /clock) or real time.
     :param plant: ``linear`` or ``remus100`` instead of the params file's choice.
     :param namespace: namespace of all four nodes.
     :return: nodes by name (``plant_simulator`` and ``<axis>_controller``).
     """
-    overrides = node_overrides(scenario, sim_time, plant)
-    params = plant_params(params_file, plant)
-    speed_params = params[node_name('speed')]
-    with tempfile.TemporaryDirectory() as directory:  # read by rcl when a node is created
-        cli_args = ['--ros-args', '--params-file',
-                    str(write_params_file(params, Path(directory) / 'params.yaml'))]
-        nodes: Dict[str, Node] = {PLANT_NODE: PlantSimulator(
-            namespace=namespace, speed_params=speed_params, context=context,
-            cli_args=cli_args, parameter_overrides=overrides[PLANT_NODE])}
-        for axis in AXES:
-            nodes[node_name(axis)] = ControllerNode(
-                axis, namespace=namespace, context=context, cli_args=cli_args,
-                parameter_overrides=overrides[node_name(axis)])
+    overrides = node_overrides(scenario, sim_time, params_file, plant)
+    cli_args = ['--ros-args', '--params-file', str(params_file)]
+    nodes: Dict[str, Node] = {PLANT_NODE: PlantSimulator(
+        namespace=namespace, speed_params=load_params(params_file)[node_name('speed')],
+        context=context, cli_args=cli_args, parameter_overrides=overrides[PLANT_NODE])}
+    for axis in AXES:
+        nodes[node_name(axis)] = ControllerNode(
+            axis, namespace=namespace, context=context, cli_args=cli_args,
+            parameter_overrides=overrides[node_name(axis)])
     return nodes
 
 
@@ -593,7 +593,7 @@ def run_in_process(run: _Run, context: Context) -> float:
 
 def child_command(name: str, run: _Run, params_file: os.PathLike) -> List[str]:
     """Return the command line of the child process that runs node ``name``."""
-    overrides = node_overrides(run.scenario, run.args.sim_time, run.plant)[name]
+    overrides = node_overrides(run.scenario, run.args.sim_time, params_file, run.plant)[name]
     parameters = [item for p in overrides for item in ('-p', f'{p.name}:={_yaml(p.value)}')]
     return [sys.executable, '-m', *CHILD_COMMANDS[name], '--ros-args',
             '--params-file', str(params_file), '-r', f'__ns:={run.args.namespace}',
@@ -631,17 +631,13 @@ def run_processes(run: _Run, context: Context) -> float:
     executor.add_node(mission)
     children: List[subprocess.Popen] = []
     wall_time = 0.0
-    directory = tempfile.TemporaryDirectory()
     try:
-        params_file = write_params_file(plant_params(run.params_file, run.plant),
-                                        Path(directory.name) / 'params.yaml')
         for name in CHILD_COMMANDS:
-            children.append(subprocess.Popen(child_command(name, run, params_file),
+            children.append(subprocess.Popen(child_command(name, run, run.params_file),
                                              start_new_session=True))
         wall_time = _spin(run, executor, mission)
     finally:
         stop_children(children)
-        directory.cleanup()
         run.finish(mission, wall_time)
         executor.shutdown()
         mission.destroy_node()

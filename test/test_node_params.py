@@ -20,10 +20,9 @@ import subprocess
 import sys
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
-from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.config import default_params_file, load_params
 from auv_mpc_ros.nodes.controller_node import ControllerNode
-from auv_mpc_ros.nodes.params import node_specs, ParameterError, PLANT_NODE, \
-    ROS_LAYER_DEFAULTS, write_params_file
+from auv_mpc_ros.nodes.params import node_specs, ParameterError, params_files, PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 import pytest
 import rclpy
@@ -60,7 +59,7 @@ def test_table_covers_the_params_file():
     params = load_params()
     for node in NODES:
         specs = node_specs(node)
-        assert set(params[node]) | set(ROS_LAYER_DEFAULTS[node]) == set(specs), node
+        assert set(params[node]) == set(specs), node
         for name, value in params[node].items():
             spec = specs[name]
             assert type(value) is spec.kind, (node, name, value)
@@ -69,8 +68,8 @@ def test_table_covers_the_params_file():
 
 
 @pytest.mark.parametrize('name', NODES)
-def test_shipped_params_file_loads(context, tmp_path, name):
-    path = write_params_file(load_params(), tmp_path / 'params.yaml')
+def test_shipped_params_file_loads(context, name):
+    path = default_params_file()
     node = make_node(context, name, cli_args=['--ros-args', '--params-file', str(path)])
     try:
         expected = load_params()[name]
@@ -84,21 +83,29 @@ def test_shipped_params_file_loads(context, tmp_path, name):
         node.destroy_node()
 
 
-@pytest.mark.parametrize('key', ['/**/depth_controller', 'depth_controller'])
-def test_params_file_values_reach_a_namespaced_node(context, tmp_path, key):
-    # rcl matches keys against the full node name: a plain key needs the /**/ rewrite.
+def test_params_file_values_reach_a_namespaced_node(context, tmp_path):
+    # rcl matches keys against the full node name: /**/ reaches nodes in any namespace, and
+    # the shared /** block reaches every node.
     path = tmp_path / 'params.yaml'
-    path.write_text(yaml.safe_dump(
-        {key: {'ros__parameters': {'mpc': {'output_weight': 2.5}}}}))
-    if not key.startswith('/'):
-        path = write_params_file(load_params(path), tmp_path / 'namespaced.yaml')
+    path.write_text(yaml.safe_dump({
+        '/**': {'ros__parameters': {'failsafe': {'stale_periods': 4.0}}},
+        '/**/depth_controller': {'ros__parameters': {'mpc': {'output_weight': 2.5}}}}))
     node = make_node(context, 'depth_controller',
                      cli_args=['--ros-args', '--params-file', str(path)])
     try:
+        assert node.get_namespace().count('/') == 1 and node.get_namespace() != '/'
         assert node.get_parameter('mpc.output_weight').value == 2.5
         assert node.controller.controller.settings.output_weight == 2.5
+        assert node.params['failsafe.stale_periods'] == 4.0
     finally:
         node.destroy_node()
+
+
+def test_params_files_are_read_from_the_ros_arguments():
+    assert params_files(['prog', '--ros-args', '--params-file', 'a.yaml', '-p', 'x:=1',
+                         '--params-file', 'b.yaml', '--', '--params-file', 'c.yaml']) == [
+        'a.yaml', 'b.yaml']
+    assert params_files(['prog', '--params-file', 'a.yaml']) == []
 
 
 @pytest.mark.parametrize('name, value, reason', [

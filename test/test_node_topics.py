@@ -183,7 +183,8 @@ def test_bad_setpoints_are_rejected_and_reported(ros):
     probe.setpoints['steering'].publish(Float64(data=7.0))
     assert ros.spin(lambda: steering.setpoint is not None)
     assert steering.setpoint == pytest.approx(7.0 - 2.0 * math.pi)
-    depth.state = VehicleState(down=20.0)
+    probe.publish_state(VehicleState(down=20.0), depth.get_clock().now().nanoseconds)
+    assert ros.spin(lambda: depth.state is not None)
     result = depth.step()
     assert result is not None and math.isfinite(result.input)
     assert ros.spin(lambda: any('150' in d.status[0].message for d in diagnostics))
@@ -307,18 +308,3 @@ def test_a_failing_plant_stops_and_the_node_lives_on(ros):
     count = len(odom)
     ros.spin(lambda: False, timeout=0.3)
     assert len(odom) == count  # nothing more is published, no exception escaped
-
-
-def test_a_stale_state_is_reported(ros):
-    probe = Probe(ros)
-    diagnostics = probe.record(DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
-    node = controller(ros, 'depth', use_sim_time=True)
-    probe.setpoints['depth'].publish(Float64(data=10.0))
-    probe.publish_state(VehicleState(down=5.0), 0)
-    probe.clock.publish(Clock(clock=conversions.time_message(NS)))  # 1 s later
-    assert ros.spin(lambda: node.state is not None and node.setpoint == 10.0
-                    and node.get_clock().now().nanoseconds == NS)
-    assert node.step() is not None  # still commands, but says the state is stale
-    assert ros.spin(lambda: any(d.status[0].level == DiagnosticStatus.WARN
-                                and '1.00 s old' in d.status[0].message
-                                for d in diagnostics))

@@ -23,13 +23,21 @@ point, and :meth:`ControllerNode.step` publishes the command and a
 In lockstep the plant publishes each control instant once (and repeats it
 while it waits), so the node steps when the odometry and the actuator state of
 a new stamp have both arrived, exactly once per stamp.
+
+Faults (README "Failure modes"): bad set points and states are rejected and
+reported WARN; a solver fallback is counted and reported WARN; with no valid
+state for more than ``failsafe.stale_periods`` control periods, and for the
+depth axis outside its envelope (``envelope.*``), the node publishes its
+``failsafe.command`` and reports ERROR, then resumes control bumplessly from
+that command with a reset controller.  A step never raises out of a callback.
 """
 
 from dataclasses import replace
+import enum
 import functools
 import math
 import sys
-from typing import Dict, Optional
+from typing import Callable, Dict, Mapping, Optional, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, AxisController, build_axis_controller, node_name
 from auv_mpc_ros.core.controller import StepResult, StepStatus
@@ -47,11 +55,73 @@ from std_msgs.msg import Float64
 
 _NANOSECONDS = 1e9
 _WARN_PERIOD = 5.0  # s between repeated warnings
-#: A state older than this many control periods is reported stale.
-STALE_PERIODS = 3
 _LEVELS = {StepStatus.UNCONSTRAINED: DiagnosticStatus.OK,
            StepStatus.CONSTRAINED: DiagnosticStatus.OK,
            StepStatus.FALLBACK: DiagnosticStatus.WARN}
+
+
+class Failsafe(enum.Enum):
+    """Why a controller node commands its failsafe instead of the MPC input."""
+
+    STALE = 'stale state'
+    ENVELOPE = 'outside the envelope'
+
+
+def _depth_envelope(params: Mapping, state: VehicleState, engaged: bool) -> str:
+    """
+    Say why the vehicle is outside the depth axis' envelope ('' when inside).
+
+    Outside: |pitch| > ``envelope.abort_pitch`` or depth > ``setpoint.max`` +
+    ``envelope.depth_margin``; once ``engaged``, both thresholds are lowered by
+    their hysteresis, so control resumes only well inside.
+    """
+    abort_pitch = params['envelope.abort_pitch']
+    deepest = params['setpoint.max'] + params['envelope.depth_margin']
+    if engaged:
+        abort_pitch -= params['envelope.pitch_hysteresis']
+        deepest -= params['envelope.depth_hysteresis']
+    if abs(state.pitch) > abort_pitch:
+        return f'|pitch| {abs(state.pitch):.4f} rad above {abort_pitch:.4f} rad'
+    if state.down > deepest:
+        return f'depth {state.down:.2f} m below {deepest:.2f} m'
+    return ''
+
+
+def _check_envelope(params: Mapping) -> None:
+    if not params['envelope.abort_pitch'] - params['envelope.pitch_hysteresis'] \
+            > params['limits.pitch_max']:
+        raise ValueError("parameters 'envelope.abort_pitch' - 'envelope.pitch_hysteresis' "
+                         "must exceed 'limits.pitch_max' (the MPC's own pitch limit), got "
+                         f"{params['envelope.abort_pitch']} - "
+                         f"{params['envelope.pitch_hysteresis']} <= {params['limits.pitch_max']}")
+    if not params['envelope.depth_hysteresis'] < params['envelope.depth_margin']:
+        raise ValueError("parameter 'envelope.depth_hysteresis' must be below "
+                         "'envelope.depth_margin' (control must resume below setpoint.max), "
+                         f"got {params['envelope.depth_hysteresis']} >= "
+                         f"{params['envelope.depth_margin']}")
+
+
+#: Envelope protection per axis: reason to be outside (params, state, engaged) -> str.
+ENVELOPES: Dict[str, Callable[[Mapping, VehicleState, bool], str]] = {'depth': _depth_envelope}
+_AXIS_CHECKS: Dict[str, Callable[[Mapping], None]] = {'depth': _check_envelope}
+
+
+def check_controller_params(axis: str, params: Mapping) -> AxisController:
+    """
+    Build the controller of ``axis`` and check the node's own cross-field rules.
+
+    ``failsafe.command`` within the input limits; for depth, an envelope outside
+    the MPC's pitch limit with a hysteresis that lets control resume.  Returns
+    the controller; ValueError naming the parameter.
+    """
+    controller = build_axis_controller(axis, params)
+    command, low, high = (params['failsafe.command'], params['limits.input_min'],
+                          params['limits.input_max'])
+    if not low <= command <= high:
+        raise ValueError(f"parameter 'failsafe.command' ({command}) must lie within "
+                         f'[limits.input_min, limits.input_max] = [{low}, {high}]')
+    _AXIS_CHECKS.get(axis, lambda params: None)(params)
+    return controller
 
 
 class ControllerNode(Node):
@@ -72,7 +142,7 @@ class ControllerNode(Node):
         self.axis = axis
         self.params = declare_parameters(self, node_name(axis))
         try:
-            self.controller: AxisController = build_axis_controller(axis, self.params)
+            self.controller: AxisController = check_controller_params(axis, self.params)
         except ValueError as error:
             raise ParameterError(str(error)) from None
         self.lockstep = self.params['lockstep']
@@ -80,11 +150,18 @@ class ControllerNode(Node):
         self.setpoint: Optional[float] = None
         self.state: Optional[VehicleState] = None
         self.last_result: Optional[StepResult] = None
+        #: Counts since the start: bad set points and states ignored, solver fallbacks,
+        #: entries into the failsafe.
         self.rejected_setpoints = 0
         self.rejected_states = 0
+        self.fallbacks = 0
+        self.failsafe_entries = 0
+        #: Why the node commands its failsafe now (None: under MPC control).
+        self.failsafe: Optional[Failsafe] = None
+        self._envelope = ENVELOPES.get(axis)
         self._output_field = SETPOINT_STATE_FIELDS[self.controller.setpoint_field]
-        self._setpoint_topic = qos.SETPOINT_TOPICS[axis]
         self._setpoint_problem = ''
+        self._state_problem = ''
         self._odom_state: Optional[VehicleState] = None
         self._odom_stamp = -1
         self._actuators = (0.0, 0.0, 0.0)
@@ -93,8 +170,8 @@ class ControllerNode(Node):
         self._state_stamp = 0
         # The set-point subscription comes first: when a set point and a state are ready
         # together the executor delivers them in creation order, set point first.
-        self.create_subscription(Float64, self._setpoint_topic, self._on_setpoint,
-                                 qos.SETPOINT_QOS)
+        self._setpoint_topic = self.create_subscription(
+            Float64, qos.SETPOINT_TOPICS[axis], self._on_setpoint, qos.SETPOINT_QOS).topic_name
         self.create_subscription(JointState, qos.ACTUATORS_TOPIC,
                                  self._on_actuators, qos.STATE_QOS)
         self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom,
@@ -105,7 +182,7 @@ class ControllerNode(Node):
             DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
         self.timer = None if self.lockstep else self.create_timer(
             self.control_period, self._guarded_step)
-        watch_parameters(self, self.params, functools.partial(build_axis_controller, axis),
+        watch_parameters(self, self.params, functools.partial(check_controller_params, axis),
                          self._rebuild)
         self.get_logger().info(
             f'{axis} MPC every {self.control_period} s, '
@@ -115,29 +192,74 @@ class ControllerNode(Node):
         """
         One control step: publish the command for the coming period and the diagnostics.
 
+        The MPC input, or the ``failsafe.command`` (status FALLBACK, diagnostics
+        ERROR) while the state is stale or the vehicle outside its envelope.
         Returns the step result, or None (nothing commanded) while there is no
         state or no set point yet.
         """
-        if self.state is None or self.setpoint is None:
-            missing = 'state' if self.state is None else f'set point on {self._setpoint_topic}'
-            self._publish_diagnostics(DiagnosticStatus.WARN, f'waiting for {missing}')
+        if self.state is None:
+            self._publish_diagnostics(DiagnosticStatus.WARN, 'waiting for state')
+            return None
+        # In lockstep the step runs on the state's arrival: the state is of this instant.
+        age = 0.0 if self.lockstep else max(
+            0.0, (self.get_clock().now().nanoseconds - self._state_stamp) / _NANOSECONDS)
+        failsafe, reason = self._failsafe_reason(age)
+        if failsafe is not None:
+            return self._command_failsafe(failsafe, reason, age)
+        if self.failsafe is not None:
+            self._resume()
+        if self.setpoint is None:
+            self._publish_diagnostics(DiagnosticStatus.WARN,
+                                      f'waiting for set point on {self._setpoint_topic}')
             return None
         result = self.controller.step(self.state, self.setpoint)
         self.last_result = result
         self._command_publisher.publish(Float64(data=result.input))
-        # In lockstep the step runs on the state's arrival: the state is of this instant.
-        age = 0.0 if self.lockstep else max(
-            0.0, (self.get_clock().now().nanoseconds - self._state_stamp) / _NANOSECONDS)
+        if result.status is StepStatus.FALLBACK:
+            self.fallbacks += 1
+            self.get_logger().warn(f'MPC fallback ({self.fallbacks} so far): {result.message}',
+                                   throttle_duration_sec=_WARN_PERIOD)
         level = _LEVELS[result.status]
         messages = [result.message or result.status.name.lower()]
-        if age > STALE_PERIODS * self.control_period:
-            level = max(level, DiagnosticStatus.WARN)
-            messages.append(f'state is {age:.2f} s old')
-        if self._setpoint_problem:
-            level = max(level, DiagnosticStatus.WARN)
-            messages.append(self._setpoint_problem)
+        for problem in (self._setpoint_problem, self._state_problem):
+            if problem:
+                level = max(level, DiagnosticStatus.WARN)
+                messages.append(problem)
         self._publish_diagnostics(level, '; '.join(messages), result, age)
         return result
+
+    def _failsafe_reason(self, age: float) -> Tuple[Optional[Failsafe], str]:
+        stale_after = self.params['failsafe.stale_periods'] * self.control_period
+        if age > stale_after:
+            return Failsafe.STALE, (f'no valid state for {age:.2f} s (more than '
+                                    f'{stale_after:.2f} s)')
+        if self._envelope is not None:
+            reason = self._envelope(self.params, self.state, self.failsafe is not None)
+            if reason:
+                return Failsafe.ENVELOPE, reason
+        return None, ''
+
+    def _command_failsafe(self, failsafe: Failsafe, reason: str, age: float) -> StepResult:
+        command = self.params['failsafe.command']
+        if failsafe is not self.failsafe:
+            self.failsafe_entries += self.failsafe is None
+            self.failsafe = failsafe
+            self.get_logger().error(
+                f'failsafe ({failsafe.value}): {reason}; commanding '
+                f'{self.controller.command_field} = {command}',
+                throttle_duration_sec=_WARN_PERIOD)
+        result = StepResult(command, StepStatus.FALLBACK, message=f'failsafe: {reason}')
+        self.last_result = result
+        self._command_publisher.publish(Float64(data=command))
+        self._publish_diagnostics(DiagnosticStatus.ERROR, result.message, result, age)
+        return result
+
+    def _resume(self) -> None:
+        # Integrators (the controller memory) start over, bumpless from the failsafe command.
+        self.controller.reset(self.params['failsafe.command'])
+        self.get_logger().info(f'back from the failsafe ({self.failsafe.value}): '
+                               'MPC control resumed')
+        self.failsafe = None
 
     def _publish_diagnostics(self, level: bytes, message: str,
                              result: Optional[StepResult] = None, age: float = math.nan) -> None:
@@ -148,6 +270,9 @@ class ControllerNode(Node):
             'state_age_s': f'{age:.3f}',
             'rejected_setpoints': str(self.rejected_setpoints),
             'rejected_states': str(self.rejected_states),
+            'fallbacks': str(self.fallbacks),
+            'mode': 'control' if self.failsafe is None else 'failsafe',
+            'failsafe_entries': str(self.failsafe_entries),
         }
         if result is not None:
             values.update({'command': repr(result.input), 'status': result.status.name,
@@ -191,7 +316,7 @@ class ControllerNode(Node):
         try:
             self._actuators = conversions.actuator_values(message)
         except ValueError as error:
-            self._reject_state(error)
+            self._reject_state(qos.ACTUATORS_TOPIC, error)
             return
         self._actuator_stamp = conversions.nanoseconds(message.header.stamp)
         self._update_state()
@@ -203,7 +328,7 @@ class ControllerNode(Node):
         try:
             self._odom_state = conversions.odometry_to_state(message)
         except ValueError as error:
-            self._reject_state(error)
+            self._reject_state(qos.ODOM_TOPIC, error)
             return
         self._odom_stamp = stamp
         self._update_state()
@@ -214,6 +339,7 @@ class ControllerNode(Node):
         if self.lockstep and self._odom_stamp != self._actuator_stamp:
             return  # wait for the other half of the instant
         rudder, stern_plane, thrust = self._actuators
+        self._state_problem = ''
         self.state = replace(self._odom_state, rudder=rudder, stern_plane=stern_plane,
                              thrust=thrust)
         if self._odom_stamp < self._state_stamp:
@@ -233,9 +359,11 @@ class ControllerNode(Node):
             self._stepped_stamp = self._state_stamp
             self._guarded_step()
 
-    def _reject_state(self, error: ValueError) -> None:
+    def _reject_state(self, topic: str, error: ValueError) -> None:
         self.rejected_states += 1
-        self.get_logger().warn(f'ignored state: {error}', throttle_duration_sec=_WARN_PERIOD)
+        self._state_problem = f'ignored {topic} message ({self.rejected_states} so far): {error}'
+        self.get_logger().warn(self._state_problem + '; previous state kept',
+                               throttle_duration_sec=_WARN_PERIOD)
 
     def _rebuild(self, params: Dict) -> None:
         previous = self.controller.controller.previous_input
@@ -250,17 +378,17 @@ def _main(axis: str, args=None) -> int:
 
 
 def main_speed(args=None) -> int:
-    """Run the speed controller node until Ctrl-C."""
+    """Run the speed controller node until SIGINT / SIGTERM."""
     return _main('speed', args)
 
 
 def main_steering(args=None) -> int:
-    """Run the steering controller node until Ctrl-C."""
+    """Run the steering controller node until SIGINT / SIGTERM."""
     return _main('steering', args)
 
 
 def main_depth(args=None) -> int:
-    """Run the depth controller node until Ctrl-C."""
+    """Run the depth controller node until SIGINT / SIGTERM."""
     return _main('depth', args)
 
 

@@ -18,18 +18,16 @@ Parameter table of the ROS nodes: descriptions, ranges and read-only flags.
 The numbers themselves live in ``config/auv_mpc.yaml`` (read through
 :mod:`auv_mpc_ros.core.config`); this table only says what each parameter
 means, which values rclpy may accept and whether a change needs a restart.
-The few parameters of the ROS layer itself (``lockstep`` and friends) are not
-in the params file; their defaults are in :data:`ROS_LAYER_DEFAULTS`.  Also here:
-the helpers that run the nodes (:func:`run_node`, :func:`spin_until`).
+Also here: the helpers that run the nodes (:func:`run_node`, :func:`spin_until`,
+:func:`params_files`).
 """
 
 from dataclasses import dataclass
 import math
-import os
-from pathlib import Path
+import signal
 import sys
 import time
-from typing import Any, Callable, Dict, Mapping, Optional
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.config import load_params
@@ -37,14 +35,15 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import Executor, ExternalShutdownException
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-import yaml
+from rclpy.signals import SignalHandlerOptions
 
 PLANT_NODE = 'plant_simulator'
 _ANGLE = 2.0 * math.pi
+#: Wall seconds between two looks at the stop flag while a node spins (shutdown latency).
+_STOP_POLL = 0.1
 
 
 @dataclass(frozen=True)
@@ -121,6 +120,8 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
                             'instant before advancing without them (s)', 0.01, 3600.0),
     'lockstep_axes': _ro(list, 'lockstep: axes whose command the plant waits for at each '
                          'instant (speed, steering, depth)'),
+    'diagnostics_period': _ro(float, 'wall time between two /diagnostics statuses of the '
+                              'plant (s)', 0.01, 3600.0),
 }
 
 _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
@@ -137,6 +138,8 @@ _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
     'continuous.prediction_time': _ro(float, 'continuous prediction time Tp (s), design '
                                       'report', 0.1, 1000.0),
     'lockstep': _ro(bool, _LOCKSTEP),
+    'failsafe.stale_periods': ParamSpec(float, 'control periods without a valid state '
+                                        'before the failsafe command', 1.0, 1000.0),
 }
 _SPEED_LIMITS = {
     'limits.input_min': ParamSpec(float, 'lowest thrust command (N)', -100.0, 100.0),
@@ -156,17 +159,25 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
         'model.damping': _ro(float, 'linear surge damping R (kg/s)', 0.0, 1e4),
         'model.thrust_deduction': _ro(float, 'thrust deduction t_p', 0.0, 0.99),
         **_SPEED_LIMITS,
+        'failsafe.command': ParamSpec(float, 'thrust while the state is stale (N)',
+                                      -100.0, 100.0),
         'setpoint.min': ParamSpec(float, 'lowest accepted speed set point (m/s)', 0.0, 5.0),
         'setpoint.max': ParamSpec(float, 'highest accepted speed set point (m/s)', 0.0, 5.0),
     },
     'steering': {
         'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
                             '(its linearisation at 1.54 m/s)'),
+        'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the remus100 designs the '
+                                     'controller switches between (nearest to u)'),
         **_FIN_LIMITS,
+        'failsafe.command': ParamSpec(float, 'rudder while the state is stale (rad)',
+                                      -1.0, 1.0),
     },
     'depth': {
         'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
                             '(its linearisation at 1.54 m/s)'),
+        'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the remus100 designs the '
+                                     'controller switches between (nearest to u)'),
         **_FIN_LIMITS,
         'limits.pitch_max': ParamSpec(float, 'pitch limit over the horizon (rad)', 0.01, 1.5),
         'limits.depth_min': ParamSpec(float, 'shallowest depth over the horizon (m)',
@@ -175,21 +186,19 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
                                               1e-6, 1e12),
         'setpoint.min': ParamSpec(float, 'shallowest accepted depth set point (m)', 0.0, 1e3),
         'setpoint.max': ParamSpec(float, 'deepest accepted depth set point (m)', 0.0, 1e3),
+        'failsafe.command': ParamSpec(float, 'stern plane while the state is stale or the '
+                                      'vehicle is outside its envelope (rad; negative = rise)',
+                                      -1.0, 1.0),
+        'envelope.abort_pitch': ParamSpec(float, '|pitch| that puts the depth axis in '
+                                          'failsafe (rad)', 0.01, 1.5),
+        'envelope.depth_margin': ParamSpec(float, 'depth below setpoint.max that puts the '
+                                           'depth axis in failsafe (m)', 0.0, 1e3),
+        'envelope.pitch_hysteresis': ParamSpec(float, 'control resumes below abort_pitch '
+                                               'minus this (rad)', 0.0, 1.5),
+        'envelope.depth_hysteresis': ParamSpec(float, 'control resumes above setpoint.max + '
+                                               'depth_margin minus this (m)', 0.0, 1e3),
     },
 }
-
-
-def _ros_layer_defaults() -> Dict[str, Dict[str, Any]]:
-    # The plant's lockstep period is the controllers' one: take it from the params file.
-    period = load_params()[node_name(AXES[0])]['control_period']
-    controller = {'lockstep': False}
-    return {PLANT_NODE: {'lockstep': False, 'control_period': period,
-                         'lockstep_timeout': 10.0, 'lockstep_axes': list(AXES)},
-            **{node_name(axis): controller for axis in AXES}}
-
-
-#: Defaults of the ROS-layer parameters, which the params file does not hold.
-ROS_LAYER_DEFAULTS = _ros_layer_defaults()
 
 
 def node_specs(node: str) -> Dict[str, ParamSpec]:
@@ -210,14 +219,14 @@ def declare_parameters(node: Node, table_name: str) -> Dict[str, Any]:
     """
     Declare every parameter of ``table_name`` on ``node`` and return the values.
 
-    Defaults come from the installed params file (then :data:`ROS_LAYER_DEFAULTS`);
+    Defaults come from the installed params file (its ``/**`` block included);
     overrides (``--params-file``, ``-p``, ``parameter_overrides``) are checked
     by rclpy against the descriptors.  A params-file entry the table does not
     describe yet is declared read-only with its type only.  Raises
     :class:`ParameterError` naming the parameter when a value is out of range
     or of the wrong type.
     """
-    defaults = {**ROS_LAYER_DEFAULTS[table_name], **load_params()[table_name]}
+    defaults = load_params()[table_name]
     specs = node_specs(table_name)
     values = {}
     for name in {**specs, **defaults}:
@@ -264,33 +273,53 @@ def watch_parameters(node: Node, values: Dict[str, Any],
     node.add_post_set_parameters_callback(post_set)
 
 
+def params_files(args: Optional[Sequence[str]] = None) -> List[str]:
+    """Return the ``--params-file`` paths among the ROS arguments of ``args`` (or sys.argv)."""
+    args = list(sys.argv if args is None else args)
+    files, in_ros_args = [], False
+    for i, arg in enumerate(args):
+        if arg == '--ros-args':
+            in_ros_args = True
+        elif arg == '--':
+            in_ros_args = False
+        elif in_ros_args and arg == '--params-file' and i + 1 < len(args):
+            files.append(args[i + 1])
+    return files
+
+
 def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
     """
-    Spin the node ``factory()`` builds until Ctrl-C or shutdown; the exit code.
+    Spin the node ``factory()`` builds until SIGINT / SIGTERM; return the exit code.
 
     The Jazzy pattern (``rclpy.init``, spin, destroy, ``try_shutdown``), plus
-    one line on stderr and exit code 1 when a parameter is invalid.  An error
-    raised because a signal shut the context down under a running callback
-    (RCLError from a publish on the dead context, RuntimeError from a take)
-    counts as a shutdown too.
+    one line on stderr and exit code 1 when a parameter is invalid.  The
+    signals only set a flag that the spin loop polls: rclpy's default handler
+    would raise KeyboardInterrupt wherever the interpreter happens to be (in a
+    callback, or in a garbage-collected rclpy Task's ``__del__``, which prints
+    "Exception ignored ... Traceback") and shut the context down under a
+    running callback.
     """
-    rclpy.init(args=args)
+    stop = []
+    previous = {signum: signal.signal(signum, lambda *_: stop.append(True))
+                for signum in (signal.SIGINT, signal.SIGTERM)}
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    executor = SingleThreadedExecutor()
     node = None
     try:
         node = factory()
-        rclpy.spin(node)
+        executor.add_node(node)
+        while not stop and rclpy.ok():
+            executor.spin_once(timeout_sec=_STOP_POLL)
     except ParameterError as error:
         print(f'{name}: {error}', file=sys.stderr)
         return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (_rclpy.RCLError, RuntimeError):
-        if rclpy.ok():
-            raise
     finally:
+        executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
     return 0
 
 
@@ -302,20 +331,3 @@ def spin_until(executor: Executor, predicate: Callable[[], bool], timeout: float
             return False
         executor.spin_once(timeout_sec=0.02)
     return True
-
-
-def write_params_file(params_by_node: Mapping[str, Mapping[str, Any]],
-                      target: os.PathLike) -> Path:
-    """
-    Write ``{node: {dotted.name: value}}`` as a ROS 2 params file with keys ``/**/<node>``.
-
-    rcl matches a params-file key against the fully qualified node name, so
-    the plain ``depth_controller:`` keys of ``config/auv_mpc.yaml`` do not reach
-    nodes in the ``/auv`` namespace; ``/**/depth_controller:`` reaches them in
-    any namespace.  Returns ``target``.
-    """
-    document = {f'/**/{node.rsplit("/", 1)[-1]}': {'ros__parameters': dict(params)}
-                for node, params in params_by_node.items()}
-    target = Path(target)
-    target.write_text(yaml.safe_dump(document, sort_keys=False))
-    return target

@@ -25,6 +25,12 @@ points there), measures the plant once, publishes ``/clock`` t_k, ``odom`` and
 has sent its command and integrates Ts with them.  While it waits, a
 steady-clock watchdog re-publishes the instant (controllers ignore repeated
 stamps) and, after ``lockstep_timeout``, advances with the held commands.
+
+Bad commands never reach the integrator: a NaN/inf command is ignored (the
+actuator holds its last command), an out-of-range one is saturated by the
+actuator model; both are counted, logged (throttled) and reported in the
+plant's own ``/diagnostics`` status every ``diagnostics_period`` s (WARN while
+they keep coming, ERROR once the plant has stopped).
 """
 
 from dataclasses import replace
@@ -34,12 +40,15 @@ import sys
 import time
 from typing import Callable, List, Mapping, Optional
 
+from auv_mpc_ros.core.actuators import ActuatorLimits
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.plants import initial_state, make_plant
 from auv_mpc_ros.core.vehicle import Commands
 from auv_mpc_ros.nodes import conversions, qos
-from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, PLANT_NODE, run_node
+from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, params_files, \
+    PLANT_NODE, run_node
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -102,7 +111,15 @@ class PlantSimulator(Node):
         #: Commands held by the actuators: the initial actuator positions until a command comes.
         self.commands = Commands(thrust=state.thrust, rudder=state.rudder,
                                  stern_plane=state.stern_plane)
+        #: Non-finite commands ignored, and out-of-range ones saturated, since the start.
         self.rejected_commands = 0
+        self.saturated_commands = 0
+        self._reported = (0, 0)
+        limits = ActuatorLimits.from_params(self.params)
+        #: Actuator range of each axis (N or rad): commands outside it are saturated.
+        self.command_ranges = {'speed': (limits.thrust_min, limits.thrust_max),
+                               'steering': (-limits.fin_max, limits.fin_max),
+                               'depth': (-limits.fin_max, limits.fin_max)}
         self.instant = 0
         #: True and measured state of the current lockstep instant.
         self.instant_state = self.instant_measured = None
@@ -117,6 +134,8 @@ class PlantSimulator(Node):
             JointState, qos.ACTUATORS_TOPIC, qos.STATE_QOS)
         self._clock_publisher = self.create_publisher(
             ClockMessage, qos.CLOCK_TOPIC, qos.CLOCK_QOS) if self.lockstep else None
+        self._diagnostics_publisher = self.create_publisher(
+            DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
         for axis in AXES:
             self.create_subscription(Float64, qos.COMMAND_TOPICS[axis],
                                      functools.partial(self._on_command, axis), qos.COMMAND_QOS)
@@ -125,10 +144,14 @@ class PlantSimulator(Node):
         self._instant_started = self._last_sent = 0.0
         #: True once the plant has failed (diverged): it no longer steps or publishes.
         self.stopped = False
+        self._stop_reason = ''
         #: Wall period of the steady-clock timer: real-time step, or lockstep watchdog (s).
         self.tick = 1.0 / self.params['publish_rate']
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.tick, self._on_watchdog if self.lockstep else self.step,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+                          clock=steady)
+        self.create_timer(self.params['diagnostics_period'], self.publish_diagnostics,
+                          clock=steady)
         self._timeout = self.params['lockstep_timeout']
         self._started = False
         self.get_logger().info(
@@ -140,6 +163,31 @@ class PlantSimulator(Node):
     def time(self) -> float:
         """Return the simulated seconds since the start."""
         return self.plant.time
+
+    def publish_diagnostics(self) -> None:
+        """
+        Publish the plant's /diagnostics status: counts of bad commands, stopped or not.
+
+        Level ERROR once the plant has stopped, WARN when commands were ignored or
+        saturated since the previous status, else OK.
+        """
+        counts = (self.rejected_commands, self.saturated_commands)
+        news = [f'{new - old} {what}' for new, old, what in zip(
+            counts, self._reported, ('non-finite commands ignored',
+                                     'out-of-range commands saturated')) if new > old]
+        self._reported = counts
+        level, message = (DiagnosticStatus.ERROR, self._stop_reason) if self.stopped else \
+            (DiagnosticStatus.WARN, '; '.join(news)) if news else (DiagnosticStatus.OK, 'running')
+        values = {'plant': self.params['plant'], 'time_s': f'{self.plant.time:.3f}',
+                  'stopped': str(self.stopped), 'rejected_commands': str(counts[0]),
+                  'saturated_commands': str(counts[1])}
+        status = DiagnosticStatus(
+            level=level, name=self.get_fully_qualified_name(), message=message,
+            hardware_id=self.get_namespace().strip('/') or qos.NAMESPACE,
+            values=[KeyValue(key=key, value=value) for key, value in values.items()])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self._diagnostics_publisher.publish(array)
 
     def add_instant_hook(self, hook: Callable[[float], None]) -> None:
         """
@@ -200,7 +248,9 @@ class PlantSimulator(Node):
     def _stop(self, error: Exception) -> None:
         self.stopped = True
         self._waiting = set()
-        self.get_logger().error(f'plant stopped at t = {self.plant.time:.3f} s: {error}')
+        self._stop_reason = f'plant stopped at t = {self.plant.time:.3f} s: {error}'
+        self.get_logger().error(self._stop_reason)
+        self.publish_diagnostics()
 
     def _on_watchdog(self) -> None:
         if not self._started:
@@ -223,22 +273,48 @@ class PlantSimulator(Node):
 
     def _on_command(self, axis: str, message: Float64) -> None:
         value = message.data
-        if math.isfinite(value):
-            self.commands = replace(self.commands, **{COMMAND_FIELDS[axis]: value})
-        else:
+        low, high = self.command_ranges[axis]
+        if not math.isfinite(value):
             self.rejected_commands += 1
             self.get_logger().warn(
                 f'ignored non-finite {qos.COMMAND_TOPICS[axis]} command {value}; actuator holds',
                 throttle_duration_sec=_WARN_PERIOD)
+        else:
+            if not low <= value <= high:
+                self.saturated_commands += 1
+                self.get_logger().warn(
+                    f'{qos.COMMAND_TOPICS[axis]} command {value} outside [{low}, {high}]: '
+                    'saturated by the actuator', throttle_duration_sec=_WARN_PERIOD)
+            # The actuator model saturates it (the same plant as the headless simulator).
+            self.commands = replace(self.commands, **{COMMAND_FIELDS[axis]: value})
         if axis in self._waiting:
             self._waiting.discard(axis)
             if not self._waiting:
                 self._advance()
 
 
+def speed_model_params(args=None) -> dict:
+    """
+    Return the speed_controller parameters the linear plant takes its speed model from.
+
+    Those of the installed params file, updated by every ``--params-file`` among
+    the ROS arguments of ``args`` (or sys.argv): the same files that feed the nodes.
+    """
+    params = load_params()[node_name('speed')]
+    for path in params_files(args):
+        params.update(load_params(path).get(node_name('speed'), {}))
+    return params
+
+
 def main(args=None) -> int:
-    """Run the plant-simulator node until Ctrl-C."""
-    return run_node(PlantSimulator, PLANT_NODE, args)
+    """Run the plant-simulator node until SIGINT / SIGTERM."""
+    try:
+        speed_params = speed_model_params(args)
+    except (OSError, ValueError) as error:
+        print(f'{PLANT_NODE}: {error}', file=sys.stderr)
+        return 1
+    return run_node(functools.partial(PlantSimulator, speed_params=speed_params), PLANT_NODE,
+                    args)
 
 
 if __name__ == '__main__':
