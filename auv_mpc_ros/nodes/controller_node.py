@@ -49,6 +49,8 @@ from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, run_nod
     watch_parameters
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
+from rclpy.clock import JumpThreshold, TimeJump
+from rclpy.duration import Duration
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
@@ -182,6 +184,10 @@ class ControllerNode(Node):
             DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
         self.timer = None if self.lockstep else self.create_timer(
             self.control_period, self._guarded_step)
+        # Sim time going back (a restarted simulation): the held state is from the future.
+        self._jump_handle = self.get_clock().create_jump_callback(
+            JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
+                          on_clock_change=False), post_callback=self._on_time_jump)
         watch_parameters(self, self.params, functools.partial(check_controller_params, axis),
                          self._rebuild)
         self.get_logger().info(
@@ -352,6 +358,15 @@ class ControllerNode(Node):
                 f'{self._odom_stamp / _NANOSECONDS:.3f} s: controller reset')
         self._state_stamp = self._odom_stamp
         self._maybe_step_lockstep()
+
+    def _on_time_jump(self, jump: TimeJump) -> None:
+        self.controller.reset()
+        self.state = self._odom_state = None
+        self._odom_stamp = self._actuator_stamp = self._stepped_stamp = -1
+        self._state_stamp = 0
+        self.get_logger().warn(
+            f'clock went back by {-jump.delta.nanoseconds / _NANOSECONDS:.3f} s: controller '
+            'reset, waiting for a new state')
 
     def _maybe_step_lockstep(self) -> None:
         if (self.lockstep and self.state is not None and self.setpoint is not None

@@ -311,7 +311,7 @@ def main(args=None) -> int:
     try:
         speed_params = speed_model_params(args)
     except (OSError, ValueError) as error:
-        print(f'{PLANT_NODE}: {error}', file=sys.stderr)
+        print(f'{PLANT_NODE}: ' + ' '.join(str(error).split()), file=sys.stderr)  # one line
         return 1
     return run_node(functools.partial(PlantSimulator, speed_params=speed_params), PLANT_NODE,
                     args)

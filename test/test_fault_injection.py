@@ -1,0 +1,491 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Fault injection on the ROS nodes: what each fault makes them command, report and log.
+
+Every test records the commands on the topics, the /diagnostics statuses and
+the /rosout log of the node under test.  Controllers run with
+``use_sim_time`` and their timer cancelled, so the test sets the clock and
+calls :meth:`ControllerNode.step` itself (what the timer would do), one
+control instant at a time.
+"""
+
+import itertools
+import math
+import os
+import subprocess
+import sys
+from types import SimpleNamespace
+
+from auv_mpc_ros import launcher
+from auv_mpc_ros.core import controller as core_controller
+from auv_mpc_ros.core.config import default_params_file
+from auv_mpc_ros.core.controller import StepStatus
+from auv_mpc_ros.core.plant_base import PlantDivergedError
+from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
+from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.controller_node import check_controller_params, ControllerNode, Failsafe
+from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
+from auv_mpc_ros.nodes.plant_simulator import PlantSimulator, speed_model_params
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from hypothesis import example, given, settings, strategies as st
+from nav_msgs.msg import Odometry
+import pytest
+from rcl_interfaces.msg import Log
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+import yaml
+
+_namespaces = itertools.count()
+NS = 1_000_000_000
+#: Deep enough that the probe never drops a message of a test.
+_RECORD_QOS = qos.reliable(1000)
+
+
+@pytest.fixture
+def ros():
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    executor = SingleThreadedExecutor(context=context)
+    nodes = []
+    namespace = f'/test_fault_{os.getpid()}_{next(_namespaces)}'
+
+    def add(node):
+        nodes.append(node)
+        executor.add_node(node)
+        return node
+
+    try:
+        yield SimpleNamespace(context=context, executor=executor, add=add, ns=namespace,
+                              nodes=nodes, spin=lambda predicate, timeout=10.0: spin_until(
+                                  executor, predicate, timeout))
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.shutdown(context=context)
+
+
+class Probe:
+    """Test node: publishes states, clock and set points; records commands, statuses, logs."""
+
+    def __init__(self, ros):
+        self.ros = ros
+        self.node = ros.add(rclpy.create_node('probe', namespace=ros.ns, context=ros.context))
+        node = self.node
+        self.clock = node.create_publisher(Clock, qos.CLOCK_TOPIC, qos.CLOCK_QOS)
+        self.odom = node.create_publisher(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS)
+        self.actuators = node.create_publisher(JointState, qos.ACTUATORS_TOPIC, qos.STATE_QOS)
+        self.setpoints = {axis: node.create_publisher(Float64, topic, qos.SETPOINT_QOS)
+                          for axis, topic in qos.SETPOINT_TOPICS.items()}
+        self.command_publishers = {axis: node.create_publisher(Float64, topic, qos.COMMAND_QOS)
+                                   for axis, topic in qos.COMMAND_TOPICS.items()}
+        self.commands = {axis: [] for axis in qos.COMMAND_TOPICS}
+        for axis, topic in qos.COMMAND_TOPICS.items():
+            node.create_subscription(Float64, topic, self.commands[axis].append, _RECORD_QOS)
+        self.statuses = []
+        node.create_subscription(DiagnosticArray, qos.DIAGNOSTICS_TOPIC,
+                                 lambda array: self.statuses.extend(array.status), _RECORD_QOS)
+        self.logs = []
+        node.create_subscription(Log, '/rosout', self.logs.append, _RECORD_QOS)
+
+    def publish_state(self, state: VehicleState, nanoseconds: int) -> None:
+        stamp = conversions.time_message(nanoseconds)
+        self.odom.publish(conversions.state_to_odometry(state, stamp))
+        self.actuators.publish(conversions.actuators_message(state, stamp))
+
+    def set_clock(self, node, nanoseconds: int) -> None:
+        self.clock.publish(Clock(clock=conversions.time_message(nanoseconds)))
+        assert self.ros.spin(lambda: node.get_clock().now().nanoseconds == nanoseconds)
+
+    def feed(self, node, state: VehicleState, nanoseconds: int) -> None:
+        """Set the clock and deliver a state stamped then to ``node``."""
+        self.set_clock(node, nanoseconds)
+        self.publish_state(state, nanoseconds)
+        assert self.ros.spin(lambda: node._state_stamp == nanoseconds)
+
+    def step(self, node, axis: str):
+        """Step ``node`` once; return (result, the command published, its status)."""
+        count, statuses = len(self.commands[axis]), len(self.statuses)
+        result = node.step()
+        assert self.ros.spin(lambda: len(self.commands[axis]) == count + 1 and any(
+            s.name == node.get_fully_qualified_name() for s in self.statuses[statuses:]))
+        status = [s for s in self.statuses[statuses:]
+                  if s.name == node.get_fully_qualified_name()][-1]
+        return result, self.commands[axis][-1].data, status
+
+    def logged(self, node, level: int, text: str) -> bool:
+        name = node.get_logger().name
+        return self.ros.spin(lambda: any(log.name == name and log.level == level
+                                         and text in log.msg for log in self.logs))
+
+
+def values(status) -> dict:
+    return {value.key: value.value for value in status.values}
+
+
+def controller(ros, axis, **overrides):
+    node = ros.add(ControllerNode(
+        axis, namespace=ros.ns, context=ros.context,
+        parameter_overrides=[Parameter('use_sim_time', value=True)] + [
+            Parameter(name, value=value) for name, value in overrides.items()]))
+    node.timer.cancel()  # the test steps it
+    return node
+
+
+def reference_command(node, state: VehicleState, previous_input: float) -> float:
+    """First command of a freshly reset controller with the node's params."""
+    reference = check_controller_params(node.axis, node.params)
+    reference.reset(previous_input)
+    return reference.step(state, node.setpoint).input
+
+
+def test_stale_state_commands_the_failsafe_then_resumes_bumplessly(ros):
+    probe = Probe(ros)
+    node = controller(ros, 'depth')
+    rate = node.params['limits.input_rate_max']
+    failsafe = node.params['failsafe.command']
+    assert failsafe < 0.0  # rise: a negative stern plane pitches the nose up
+    probe.setpoints['depth'].publish(Float64(data=10.0))
+    assert ros.spin(lambda: node.setpoint == 10.0)
+    state = VehicleState(u=1.54, down=5.0, stern_plane=0.05)
+    probe.feed(node, state, 10 * NS)
+    result, command, status = probe.step(node, 'depth')
+    assert result.status is not StepStatus.FALLBACK and command == result.input
+    assert status.level == DiagnosticStatus.OK and values(status)['mode'] == 'control'
+    # No new state: still under control up to 3 periods, the failsafe beyond.
+    probe.set_clock(node, 10 * NS + 3 * NS // 5)
+    assert probe.step(node, 'depth')[2].level == DiagnosticStatus.OK
+    probe.set_clock(node, 10 * NS + 4 * NS // 5)
+    result, command, status = probe.step(node, 'depth')
+    assert command == failsafe and result.status is StepStatus.FALLBACK
+    assert status.level == DiagnosticStatus.ERROR and values(status)['mode'] == 'failsafe'
+    assert 'no valid state for 0.80 s' in status.message
+    assert node.failsafe is Failsafe.STALE and node.failsafe_entries == 1
+    assert probe.logged(node, Log.ERROR, 'failsafe (stale state)')
+    # Invalid states do not count as state: the failsafe holds.
+    bad = conversions.state_to_odometry(state, conversions.time_message(11 * NS))
+    bad.twist.twist.linear.x = math.inf
+    probe.odom.publish(bad)
+    assert ros.spin(lambda: node.rejected_states == 1)
+    probe.set_clock(node, 11 * NS)
+    _, command, status = probe.step(node, 'depth')
+    assert command == failsafe and status.level == DiagnosticStatus.ERROR
+    assert values(status)['rejected_states'] == '1'
+    assert probe.logged(node, Log.WARN, 'ignored odom message')
+    # A valid state again: MPC control from the failsafe command, memory reset.
+    back = VehicleState(u=1.4, down=5.5, pitch=0.05, stern_plane=-0.08)
+    probe.feed(node, back, 12 * NS)
+    result, command, status = probe.step(node, 'depth')
+    assert node.failsafe is None and values(status)['mode'] == 'control'
+    assert status.level == DiagnosticStatus.OK
+    assert abs(command - failsafe) <= rate + 1e-12
+    assert command == reference_command(node, back, failsafe)
+    assert probe.logged(node, Log.INFO, 'MPC control resumed')
+
+
+def test_solver_failure_falls_back_counts_and_warns(ros, monkeypatch):
+    probe = Probe(ros)
+    node = controller(ros, 'depth')
+    probe.setpoints['depth'].publish(Float64(data=60.0))  # far: the rate limit is active
+    assert ros.spin(lambda: node.setpoint == 60.0)
+
+    def broken(*args, **kwargs):
+        raise RuntimeError('injected solver fault')
+
+    monkeypatch.setattr(core_controller.daqp, 'solve', broken)
+    limits = (node.params['limits.input_min'], node.params['limits.input_max'])
+    previous = 0.0
+    for k in range(1, 4):
+        probe.feed(node, VehicleState(u=1.54, down=1.0, stern_plane=previous), k * NS // 5)
+        result, command, status = probe.step(node, 'depth')
+        assert result.status is StepStatus.FALLBACK and command == result.input
+        assert limits[0] <= command <= limits[1]
+        assert abs(command - previous) <= node.params['limits.input_rate_max'] + 1e-12
+        assert status.level == DiagnosticStatus.WARN
+        assert 'QP solver failed' in status.message
+        assert values(status)['fallbacks'] == str(k)
+        previous = command
+    assert node.fallbacks == 3 and node.failsafe is None
+    assert probe.logged(node, Log.WARN, 'MPC fallback (1 so far): QP solver failed')
+
+
+@pytest.mark.parametrize('field, outside, hysteresis, inside', [
+    ('pitch', 0.6, 0.47, 0.40),    # abort 0.5236 rad, back below 0.5236 - 0.0873
+    ('pitch', -0.6, -0.47, -0.40),
+    ('down', 106.0, 104.0, 102.5),  # abort below 100 + 5 m, back above 105 - 2 m
+])
+def test_envelope_protection_latches_with_hysteresis(ros, field, outside, hysteresis, inside):
+    probe = Probe(ros)
+    node = controller(ros, 'depth')
+    steering = controller(ros, 'steering')
+    failsafe = node.params['failsafe.command']
+    for axis, value in (('depth', 100.0), ('steering', 0.0)):
+        probe.setpoints[axis].publish(Float64(data=value))
+    assert ros.spin(lambda: node.setpoint == 100.0 and steering.setpoint == 0.0)
+    trace = []
+    for k, value in enumerate((outside, hysteresis, inside), start=1):
+        state = VehicleState(**{'u': 1.54, 'down': 100.0, 'stern_plane': failsafe,
+                                field: value})
+        probe.feed(node, state, k * NS)
+        assert ros.spin(lambda: steering._state_stamp == k * NS)
+        trace.append(probe.step(node, 'depth'))
+        # The envelope is the depth axis' business: steering flies on.
+        _, _, steering_status = probe.step(steering, 'steering')
+        assert steering_status.level == DiagnosticStatus.OK
+    (_, first, entry), (_, second, held), (result, third, resumed) = trace
+    assert first == second == failsafe
+    assert entry.level == held.level == DiagnosticStatus.ERROR
+    assert 'failsafe' in entry.message and ('pitch' if field == 'pitch' else 'depth') in \
+        entry.message
+    assert probe.logged(node, Log.ERROR, 'failsafe (outside the envelope)')
+    assert resumed.level != DiagnosticStatus.ERROR and node.failsafe is None
+    assert abs(third - failsafe) <= node.params['limits.input_rate_max'] + 1e-12
+    assert node.failsafe_entries == 1
+
+
+def test_time_going_back_resets_the_controller_and_the_timer_goes_on(ros):
+    probe = Probe(ros)
+    node = ros.add(ControllerNode('speed', namespace=ros.ns, context=ros.context,
+                                  parameter_overrides=[Parameter('use_sim_time', value=True)]))
+    probe.setpoints['speed'].publish(Float64(data=2.0))
+    assert ros.spin(lambda: node.setpoint == 2.0)
+    for k in range(5, 16):  # 5 s .. 7 s of a first run, 0.2 s apart
+        probe.feed(node, VehicleState(u=1.5, thrust=6.0), k * NS // 5)
+    assert ros.spin(lambda: len(probe.commands['speed']) >= 9)
+    ros.spin(lambda: False, timeout=0.3)  # the clock stands still: no more commands
+    assert node.controller.controller.previous_input is not None
+    # The plant restarts: /clock and the state stamps go back to 0, the thrust to 1 N.
+    count = len(probe.commands['speed'])
+    probe.set_clock(node, 0)
+    assert probe.logged(node, Log.WARN, 'clock went back by 3.000 s: controller reset')
+    assert node.state is None and node.step() is None  # no state from the old run is used
+    for k in range(0, 6):
+        probe.feed(node, VehicleState(u=1.0, thrust=1.0), k * NS // 5)
+    assert ros.spin(lambda: len(probe.commands['speed']) >= count + 4)
+    first = probe.commands['speed'][count].data
+    # Bumpless from the restarted actuator (1 N), not from the old run's ~8 N.
+    assert abs(first - 1.0) <= node.params['limits.input_rate_max'] + 1e-12
+    assert node.failsafe is None
+
+
+def test_restarted_controller_reacquires_the_latched_setpoint_bumplessly():
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    scenario = launcher.held_scenario(Setpoints(speed=1.54, heading=0.0, depth=0.0),
+                                      Setpoints(speed=1.54, heading=0.0, depth=20.0), 60.0)
+    namespace = f'/test_fault_{os.getpid()}_{next(_namespaces)}'
+    nodes, executor = launcher.compose(context, default_params_file(), scenario, True,
+                                       'linear', namespace, 301)
+    mission, plant = nodes['mission'], nodes[PLANT_NODE]
+    try:
+        assert spin_until(executor, lambda: mission.complete >= 50, 30.0)
+        depth_at_restart = plant.plant.state.down
+        old = nodes['depth_controller']
+        executor.remove_node(old)
+        old.destroy_node()
+        new = ControllerNode(
+            'depth', namespace=namespace, context=context,
+            cli_args=['--ros-args', '--params-file', str(default_params_file())],
+            parameter_overrides=launcher.node_overrides(
+                scenario, True, default_params_file(), 'linear')['depth_controller'])
+        nodes['depth_controller'] = new
+        first = []
+        step = new.step
+
+        def recording_step():
+            result = step()
+            if not first:
+                first.append((new.state.stern_plane, result))
+            return result
+
+        new.step = recording_step
+        executor.add_node(new)
+        assert spin_until(executor, lambda: mission.complete >= 150, 60.0)
+        # The mission published depth 20 once, at t = 0: the new node has it from the
+        # transient-local history; its first command moves from the actuator by <= rate.
+        assert new.setpoint == 20.0
+        actuator, result = first[0]
+        assert result is not None and result.status is not StepStatus.FALLBACK
+        assert abs(result.input - actuator) <= new.params['limits.input_rate_max'] + 1e-12
+        assert plant.instant >= 150 and not plant.stopped
+        assert depth_at_restart + 5.0 < plant.plant.state.down < 20.5  # diving on to 20 m
+    finally:
+        launcher.close(executor, nodes)
+        rclpy.shutdown(context=context)
+
+
+def test_plant_saturates_and_ignores_bad_commands_and_reports_them(ros):
+    probe = Probe(ros)
+    node = ros.add(PlantSimulator(namespace=ros.ns, context=ros.context, parameter_overrides=[
+        Parameter('plant', value='linear'), Parameter('diagnostics_period', value=0.05)]))
+    thrust_max = node.params['actuators.thrust_max']
+    fin_max = node.params['actuators.fin_max']
+    for axis, value in (('speed', 20.0), ('steering', -0.5), ('depth', math.inf),
+                        ('depth', math.nan)):
+        count = node.rejected_commands + node.saturated_commands
+        probe.command_publishers[axis].publish(Float64(data=value))
+        assert ros.spin(lambda: node.rejected_commands + node.saturated_commands == count + 1)
+    assert (node.saturated_commands, node.rejected_commands) == (2, 2)
+    assert node.commands.stern_plane == 0.0  # the non-finite commands: the actuator holds
+    assert ros.spin(lambda: node.plant.state.thrust == thrust_max
+                    and node.plant.state.rudder == -fin_max)  # saturated by the actuator
+    name = node.get_fully_qualified_name()
+    assert ros.spin(lambda: any(s.name == name and s.level == DiagnosticStatus.WARN
+                                for s in probe.statuses))
+    warned = [s for s in probe.statuses if s.name == name and s.level == DiagnosticStatus.WARN]
+    text = ' '.join(s.message for s in warned)
+    assert 'out-of-range commands saturated' in text and 'non-finite commands ignored' in text
+    assert values(warned[-1])['saturated_commands'] == '2'
+    assert values(warned[-1])['rejected_commands'] == '2'
+    assert probe.logged(node, Log.WARN, 'cmd/thrust command 20.0 outside [0.0, 11.0]')
+    assert probe.logged(node, Log.WARN, 'ignored non-finite cmd/stern_plane command inf')
+    count = len(probe.statuses)  # no new bad commands: back to OK
+    assert ros.spin(lambda: any(s.name == name and s.level == DiagnosticStatus.OK
+                                for s in probe.statuses[count:]))
+
+
+def test_a_stopped_plant_reports_error(ros):
+    probe = Probe(ros)
+    node = ros.add(PlantSimulator(namespace=ros.ns, context=ros.context, parameter_overrides=[
+        Parameter('plant', value='linear')]))
+
+    def diverge(commands, duration):
+        raise PlantDivergedError('injected divergence')
+
+    node.plant.step = diverge
+    assert ros.spin(lambda: node.stopped)
+    name = node.get_fully_qualified_name()
+    assert ros.spin(lambda: any(s.name == name and s.level == DiagnosticStatus.ERROR
+                                and 'injected divergence' in s.message for s in probe.statuses))
+    assert probe.logged(node, Log.ERROR, 'plant stopped at t = 0.000 s: injected divergence')
+
+
+@pytest.mark.parametrize('name, value, reason', [
+    ('failsafe.command', 0.3, 'failsafe.command'),          # outside the input limits
+    ('failsafe.command', 2.0, ''),                          # outside the descriptor range
+    ('failsafe.command', -1, ''),                           # int for a double
+    ('failsafe.stale_periods', 0.5, ''),                    # below one period
+    ('envelope.depth_hysteresis', 6.0, 'envelope.depth_hysteresis'),  # >= the margin
+    ('envelope.abort_pitch', 0.3, 'limits.pitch_max'),      # inside the MPC's pitch limit
+    ('limits.input_max', -0.15, 'failsafe.command'),        # would exclude the failsafe
+])
+def test_set_parameters_refuses_bad_fault_settings(name, value, reason):
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    node = ControllerNode('depth', namespace=f'/test_fault_{os.getpid()}_{next(_namespaces)}',
+                          context=context)
+    try:
+        before = node.get_parameter(name).value
+        result = node.set_parameters([Parameter(name, value=value)])[0]
+        assert not result.successful and result.reason
+        assert reason in result.reason
+        assert node.get_parameter(name).value == before and node.params[name] == before
+    finally:
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+
+
+@pytest.mark.parametrize('section, parameters, named', [
+    ('depth_controller', {'failsafe': {'command': 5.0}}, 'failsafe.command'),
+    ('depth_controller', {'envelope': {'depth_hysteresis': 9.0}}, 'envelope.depth_hysteresis'),
+    ('speed_controller', {'failsafe': {'stale_periods': 'three'}}, 'failsafe.stale_periods'),
+])
+def test_invalid_fault_settings_in_a_params_file_exit_1_with_one_line(tmp_path, section,
+                                                                     parameters, named):
+    path = tmp_path / 'bad.yaml'
+    path.write_text(yaml.safe_dump({f'/**/{section}': {'ros__parameters': parameters}}))
+    process = subprocess.run(
+        [sys.executable, '-m', 'auv_mpc_ros.nodes.controller_node', section.split('_')[0],
+         '--ros-args', '--params-file', str(path), '-r', f'__ns:=/test_fault_{os.getpid()}'],
+        capture_output=True, text=True, timeout=60)
+    assert process.returncode == 1
+    lines = process.stderr.strip().splitlines()
+    assert len(lines) == 1 and named in lines[0], process.stderr
+
+
+def test_the_plant_process_takes_its_speed_model_from_the_params_file(tmp_path):
+    path = tmp_path / 'heavy.yaml'
+    path.write_text(yaml.safe_dump({'/**/speed_controller': {'ros__parameters': {
+        'model': {'mass': 62.82}}}}))
+    args = ['plant_simulator', '--ros-args', '--params-file', str(path)]
+    assert speed_model_params(args)['model.mass'] == 62.82
+    assert speed_model_params(['plant_simulator'])['model.mass'] == 31.41
+    broken = tmp_path / 'broken.yaml'
+    broken.write_text('/**/plant_simulator: [unclosed')
+    process = subprocess.run(
+        [sys.executable, '-m', 'auv_mpc_ros.nodes.plant_simulator', '--ros-args',
+         '--params-file', str(broken)], capture_output=True, text=True, timeout=60)
+    assert process.returncode == 1
+    lines = process.stderr.strip().splitlines()
+    assert len(lines) == 1 and 'broken.yaml' in lines[0], process.stderr
+
+
+_numbers = st.floats(allow_nan=True, allow_infinity=True) | st.sampled_from(
+    [0.0, -0.0, 1e-300, -1e-300, 1e300, -1e300, 1e308, math.pi, 2.0 * math.pi])
+
+
+@pytest.mark.parametrize('axis, examples', [('depth', 100), ('steering', 30), ('speed', 30)])
+def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, examples):
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    node = ControllerNode(axis, namespace=f'/test_fault_{os.getpid()}_{next(_namespaces)}',
+                          context=context)
+    node.timer.cancel()
+    low, high = node.params['limits.input_min'], node.params['limits.input_max']
+
+    @settings(max_examples=examples, deadline=None, derandomize=True)
+    @example(setpoint=math.nan, pose=[0.0] * 6 + [1.0], twist=[math.inf] * 6,
+             actuators=[0.0] * 3, unit=False)
+    @given(setpoint=_numbers, pose=st.lists(_numbers, min_size=7, max_size=7),
+           twist=st.lists(_numbers, min_size=6, max_size=6),
+           actuators=st.lists(_numbers, min_size=3, max_size=3), unit=st.booleans())
+    def check(setpoint, pose, twist, actuators, unit):
+        node._on_setpoint(Float64(data=setpoint))
+        stamp = conversions.time_message(node.get_clock().now().nanoseconds)
+        joints = JointState(name=['rudder', 'stern_plane', 'propeller'],
+                            position=actuators[:2] + [0.0], effort=[0.0, 0.0, actuators[2]])
+        joints.header.stamp = stamp
+        node._on_actuators(joints)
+        odom = Odometry()
+        odom.header.stamp = stamp
+        p, q = odom.pose.pose.position, odom.pose.pose.orientation
+        p.x, p.y, p.z, q.x, q.y, q.z, q.w = pose
+        if unit and all(math.isfinite(v) for v in pose[3:]) and 0.0 < math.hypot(*pose[3:]):
+            norm = math.hypot(*pose[3:])
+            if math.isfinite(norm):
+                q.x, q.y, q.z, q.w = (v / norm for v in pose[3:])
+        v, w = odom.twist.twist.linear, odom.twist.twist.angular
+        v.x, v.y, v.z, w.x, w.y, w.z = twist
+        node._on_odom(odom)
+        result = node.step()
+        if result is not None:
+            assert math.isfinite(result.input) and low <= result.input <= high
+        if node.setpoint is not None:
+            assert math.isfinite(node.setpoint)
+            assert node.controller.setpoint_range[0] <= node.setpoint \
+                <= node.controller.setpoint_range[1]
+        assert node.state is None or node.state.is_finite()
+
+    try:
+        check()
+        assert context.ok() and node.rejected_setpoints > 0 and node.rejected_states > 0
+    finally:
+        node.destroy_node()
+        rclpy.shutdown(context=context)
