@@ -22,7 +22,8 @@ import sys
 from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.config import default_params_file, load_params
 from auv_mpc_ros.nodes.controller_node import ControllerNode
-from auv_mpc_ros.nodes.params import node_specs, ParameterError, params_files, PLANT_NODE
+from auv_mpc_ros.nodes.params import describe, node_specs, ParameterError, params_files, \
+    PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 import pytest
 import rclpy
@@ -59,9 +60,10 @@ def test_table_covers_the_params_file():
     params = load_params()
     for node in NODES:
         specs = node_specs(node)
-        assert set(params[node]) == set(specs), node
+        assert set(specs) <= set(params[node]), node
         for name, value in params[node].items():
-            spec = specs[name]
+            spec = describe(node, name)
+            assert spec is not None, (node, name)
             assert type(value) is spec.kind, (node, name, value)
             if spec.low is not None:
                 assert spec.low <= value <= spec.high, (node, name, value)

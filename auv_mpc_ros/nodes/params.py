@@ -141,6 +141,20 @@ _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
     'failsafe.stale_periods': ParamSpec(float, 'control periods without a valid state '
                                         'before the failsafe command', 1.0, 1000.0),
 }
+#: Controller parameters a params file may leave out (the core then does without).
+_OPTIONAL_SPECS: Dict[str, ParamSpec] = {
+    'estimator.enabled': _ro(bool, 'steady-state Kalman filter of the measured state, with '
+                             'an input-disturbance state'),
+    'estimator.process_std': _ro(float, 'estimator process noise std per state and sample '
+                                 "(the state's unit)", 0.0, 1e3),
+    'estimator.disturbance_std': _ro(float, 'estimator input-disturbance std per sample '
+                                     '(input unit)', 0.0, 1e3),
+}
+#: Specs of parameter families: every name that starts with the key.
+_FAMILY_SPECS: Dict[str, ParamSpec] = {
+    'estimator.measurement_std.': _ro(float, 'estimator: sensor noise std of this model '
+                                      "state (the state's unit)", 0.0, 1e3),
+}
 _SPEED_LIMITS = {
     'limits.input_min': ParamSpec(float, 'lowest thrust command (N)', -100.0, 100.0),
     'limits.input_max': ParamSpec(float, 'highest thrust command (N)', -100.0, 100.0),
@@ -201,6 +215,16 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
 }
 
 
+def describe(node: str, name: str) -> Optional[ParamSpec]:
+    """Return the spec of parameter ``name`` of ``node``, or None if the table lacks it."""
+    spec = node_specs(node).get(name)
+    if spec is None and node != PLANT_NODE:
+        spec = _OPTIONAL_SPECS.get(name) or next(
+            (family for prefix, family in _FAMILY_SPECS.items() if name.startswith(prefix)),
+            None)
+    return spec
+
+
 def node_specs(node: str) -> Dict[str, ParamSpec]:
     """Return the parameter table of ``node`` (plant_simulator or <axis>_controller)."""
     if node == PLANT_NODE:
@@ -233,7 +257,8 @@ def declare_parameters(node: Node, table_name: str) -> Dict[str, Any]:
         if name not in defaults:
             raise ParameterError(f'parameter {name!r} of {table_name} has no default in the '
                                  'params file')
-        spec = specs.get(name) or ParamSpec(type(defaults[name]), _UNDESCRIBED, read_only=True)
+        spec = describe(table_name, name) or ParamSpec(type(defaults[name]), _UNDESCRIBED,
+                                                       read_only=True)
         try:
             values[name] = node.declare_parameter(
                 name, defaults[name], spec.descriptor(name, defaults[name])).value

@@ -1,0 +1,47 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A 1 kHz set-point flood on all three topics neither stalls the 5 Hz loop nor grows memory.
+
+Runs :func:`flood` of ``bench/bench_setpoint_flood.py`` (which runs it for 10 s
+and prints the figures) for 3 s: a flooder process publishes valid and invalid
+set points at 1 kHz per topic while the three controllers run in real time here.
+"""
+
+import importlib.util
+import os
+from pathlib import Path
+
+BENCH = Path(__file__).resolve().parents[1] / 'bench' / 'bench_setpoint_flood.py'
+
+
+def load_bench():
+    spec = importlib.util.spec_from_file_location('bench_setpoint_flood', BENCH)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_a_setpoint_flood_does_not_stall_the_control_loop_or_grow_memory():
+    bench = load_bench()
+    figures = bench.flood(3.0, 1000.0, f'/test_flood_{os.getpid()}')
+    assert figures.flood_rate > 500.0  # the flood really was one (per topic, Hz)
+    expected = figures.expected_commands  # 15 commands at 5 Hz on the node clock
+    for axis, count in figures.commands.items():
+        # A timer period missed now and then on a loaded machine, never a stall.
+        assert expected - 3 <= count <= expected + 1, (axis, figures)
+        assert figures.rejected[axis] > 0 and figures.accepted[axis] > 0, (axis, figures)
+    # Depth-1 subscriptions and throttled logs: nothing piles up (traced bytes, 2nd half).
+    assert figures.memory_growth < 256 * 1024, figures
