@@ -56,6 +56,14 @@
       damping: 4.99              # kg/s, tangent of the quadratic drag at 1.54 m/s
       thrust_deduction: 0.1
       actuator_time_constant: 0.0  # s, thrust lag in the MPC model (0.0: none)
+    estimator:                   # steady-state Kalman filter of the measured state, with an
+                                 # input-disturbance state (on: remus100; the linear plant
+                                 # is flown without, as in the paper)
+      enabled: true
+      process_std: 0.003         # per state and sample, in the state's unit
+      disturbance_std: 0.3       # N per sample: the thrust needed changes fast in a dive
+      measurement_std:           # sensor noise of each model state
+        u: 0.01                    # m/s
     mpc:
       laguerre_pole: 0.5         # discrete Laguerre pole a, 0 <= a < 1
       laguerre_terms: 5          # N (Table II control horizon)
@@ -83,6 +91,17 @@
                                  # (its linearisation at 1.54 m/s, for the remus100 plant)
       actuator_time_constant: 0.1  # s, rudder servo lag in the MPC model (0.0: none)
       schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
+    estimator:                   # steady-state Kalman filter of the measured state, with an
+                                 # input-disturbance state (on: remus100; the linear plant
+                                 # is flown without, as in the paper)
+      enabled: true
+      process_std: 0.001         # per state and sample, in the state's unit
+      disturbance_std: 0.01      # input unit per sample (random-walk input disturbance)
+      measurement_std:           # sensor noise of each model state
+        v: 0.01                    # m/s
+        r: 0.002                   # rad/s
+        psi: 0.002                 # rad
+        rudder: 0.001              # rad (fin position feedback)
     mpc:
       laguerre_pole: 0.5
       laguerre_terms: 5
@@ -106,6 +125,18 @@
       source: remus100           # paper (eq. 8 matrices) | remus100, as for steering
       actuator_time_constant: 0.1  # s, stern-plane servo lag in the MPC model (0.0: none)
       schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
+    estimator:                   # steady-state Kalman filter of the measured state, with an
+                                 # input-disturbance state (on: remus100; the linear plant
+                                 # is flown without, as in the paper)
+      enabled: true
+      process_std: 0.001         # per state and sample, in the state's unit
+      disturbance_std: 0.01      # input unit per sample (random-walk input disturbance)
+      measurement_std:           # sensor noise of each model state
+        w: 0.01                    # m/s
+        q: 0.002                   # rad/s
+        z: 0.02                    # m (pressure sensor)
+        theta: 0.002               # rad
+        stern_plane: 0.001         # rad (fin position feedback)
     mpc:
       laguerre_pole: 0.5
       laguerre_terms: 5

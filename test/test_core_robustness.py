@@ -90,3 +90,33 @@ def test_the_survey_is_flown_despite_currents_and_model_errors(overrides):
     trajectory = survey(**overrides)
     assert_survey_reached(trajectory)
     assert np.degrees(np.abs(trajectory.field('pitch')).max()) < 22.0
+
+
+NOISE = {'noise.position_std': 0.02, 'noise.angle_std': 0.002,
+         'noise.linear_velocity_std': 0.01, 'noise.angular_velocity_std': 0.002}
+
+
+def test_the_state_filter_makes_noisy_sensors_harmless():
+    filtered = survey(**NOISE)
+    params = copy.deepcopy(PARAMS)
+    params['plant_simulator'].update(NOISE)
+    for axis in ('speed', 'steering', 'depth'):
+        params[f'{axis}_controller']['estimator.enabled'] = False
+    raw = run_scenario('survey', 'remus100', params=params)
+
+    def late_rms(trajectory, axis, target):
+        late = trajectory.time >= 250.0
+        error = trajectory.output(axis)[late] - target
+        if axis == 'steering':
+            error = np.angle(np.exp(1j * error))
+        return np.sqrt(np.mean(error ** 2))
+
+    # The surge filter trusts its sensor more (its linear model is poor in a dive).
+    for axis, target, bound, gain in (('depth', 30.0, 0.02, 0.5),
+                                      ('steering', math.pi / 2, 0.005, 0.5),
+                                      ('speed', 1.0, 0.012, 0.8)):
+        assert late_rms(filtered, axis, target) < bound
+        assert late_rms(filtered, axis, target) < gain * late_rms(raw, axis, target)
+    assert np.all(filtered.status != 2)
+    fin_activity = np.abs(np.diff(filtered.command('depth'))).sum()
+    assert fin_activity < 0.5 * np.abs(np.diff(raw.command('depth'))).sum()

@@ -30,6 +30,7 @@ from typing import Any, Callable, Dict, Mapping, Optional, Tuple
 import numpy as np
 
 from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
+from .estimator import DisturbanceKalmanFilter
 from .models import (
     depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag)
 from .remus100 import linearise, Remus100Plant
@@ -72,7 +73,8 @@ def _fin_model(axis: str) -> Callable[[Mapping, float], LinearModel]:
     The remus100 model is its linearisation at the given surge speed; the paper
     gives only the one at 1.54 m/s.
     """
-    sources = {'paper': lambda speed: {'steering': steering_model, 'depth': depth_model}[axis](),
+    paper = {'steering': steering_model, 'depth': depth_model}[axis]
+    sources = {'paper': lambda speed: paper(),
                'remus100': lambda speed: _remus100_models(speed)[axis]}
 
     def build(params: Mapping, speed: float) -> LinearModel:
@@ -87,9 +89,10 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
     """
     Copy of the params with the steering and depth MPC models made those of ``plant``.
 
-    The paper's matrices with instantaneous fins fly the ``linear`` plant (which
-    is exactly that); ``remus100`` is flown with its numerical linearisation and
-    the fin lag of ``plant_simulator`` (``actuators.fin_time_constant``): the
+    The paper's matrices with instantaneous fins and no state filter fly the
+    ``linear`` plant (which is exactly that); ``remus100`` is flown with its
+    numerical linearisation and the fin lag of ``plant_simulator``
+    (``actuators.fin_time_constant``): the
     paper's depth model is linearly unstable in closed loop on remus100 (its
     stern plane is 0.22-0.44 as effective), and an unmodelled 0.1 s fin lag
     turns the depth loop into a limit cycle.  ValueError for an unknown plant.
@@ -101,6 +104,9 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
     for axis in ('steering', 'depth'):
         matched[node_name(axis)]['model.source'] = PLANT_MODEL_SOURCES[plant]
         matched[node_name(axis)]['model.actuator_time_constant'] = lag
+    if plant == 'linear':  # the paper's noise-free plant, flown by the paper's bare MPC
+        for axis in AXES:
+            matched[node_name(axis)]['estimator.enabled'] = False
     return matched
 
 
@@ -139,13 +145,16 @@ class AxisController:
 
     def __init__(self, axis: str, controller: Controller,
                  setpoint_range: Tuple[float, float] = (-math.inf, math.inf),
-                 schedule: Mapping[float, Controller] = None):
+                 schedule: Mapping[float, Controller] = None,
+                 estimator: Optional[DisturbanceKalmanFilter] = None):
         """
         Wrap ``controller`` for ``axis``.
 
         :param setpoint_range: accepted set points (output unit), for input validation.
         :param schedule: optional controllers by design surge speed (m/s); the axis
             starts with ``controller`` and switches to the nearest one each step.
+        :param estimator: optional filter of the measured model state (on the
+            model of ``controller``); the controller then acts on its estimate.
         """
         self.axis = axis
         self.command_field = COMMAND_FIELDS[axis]
@@ -156,6 +165,7 @@ class AxisController:
         speeds = list(self.schedule)
         self._switch_speeds = [0.5 * (a + b) for a, b in zip(speeds, speeds[1:])]
         self._scheduled = list(self.schedule.values())
+        self.estimator = estimator
         # Reads the model state and the actuator position in one call (a hot path).
         self._read = attrgetter(*(VEHICLE_FIELDS[name] for name in controller.model.state_names),
                                 self.command_field)
@@ -172,11 +182,20 @@ class AxisController:
                 nearest.take_memory(self.controller)
                 self.controller = nearest
         values = self._read(state)
-        return self.controller.step(values[:-1], setpoint, applied_input=values[-1])
+        model_state = values[:-1]
+        estimator = self.estimator
+        if estimator is None or not all(map(math.isfinite, model_state)):
+            return self.controller.step(model_state, setpoint, applied_input=values[-1])
+        result = self.controller.step(estimator.update(model_state), setpoint,
+                                      applied_input=values[-1])
+        estimator.predict(result.input)
+        return result
 
     def reset(self, previous_input: Optional[float] = None) -> None:
         """Forget the memory; the next step starts bumpless from the actuator position."""
         self.controller.reset(previous_input)
+        if self.estimator is not None:
+            self.estimator.reset()
 
 
 def _require(params: Mapping, names) -> None:
@@ -246,7 +265,26 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
         raise ValueError(f'{node_name(axis)}: model.schedule_speeds must be surge speeds in '
                          f'[0.3, 3.0] m/s, got {speeds}')
     schedule = {float(s): controller_from_params(axis, params, float(s)) for s in speeds}
-    return AxisController(axis, controller, setpoint_range, schedule)
+    return AxisController(axis, controller, setpoint_range, schedule,
+                          _estimator_from_params(axis, params, controller))
+
+
+def _estimator_from_params(axis: str, params: Mapping,
+                           controller: Controller) -> Optional[DisturbanceKalmanFilter]:
+    """Build the state filter of ``estimator.*`` (None unless ``estimator.enabled``)."""
+    if not params.get('estimator.enabled', False):
+        return None
+    model = controller.model
+    names = [f'estimator.measurement_std.{state}' for state in model.state_names]
+    _require(params, names + ['estimator.process_std', 'estimator.disturbance_std'])
+    wrapped = controller.output_index if controller.wrap_output else None
+    try:
+        return DisturbanceKalmanFilter(
+            model.discretise(controller.settings.sample_time),
+            [params[name] for name in names], params['estimator.process_std'],
+            params['estimator.disturbance_std'], wrapped_state=wrapped)
+    except (ValueError, TypeError) as error:
+        raise ValueError(f'{node_name(axis)} estimator.* parameters: {error}') from None
 
 
 class Autopilot:

@@ -184,7 +184,7 @@ class Controller:
             model.discretise(settings.sample_time), settings.laguerre_pole,
             settings.laguerre_terms, settings.prediction_horizon,
             R=settings.input_rate_weight / settings.output_weight)
-        self._output_index = int(np.flatnonzero(model.C[0])[0])
+        self.output_index = int(np.flatnonzero(model.C[0])[0])
         self._build_constraints()
         self.reset()
 
@@ -287,9 +287,9 @@ class Controller:
         x = np.empty(n_m + 1)
         np.subtract(state, state if self._previous_state is None else self._previous_state,
                     out=x[:n_m])
-        error = state[self._output_index] - setpoint
+        error = state[self.output_index] - setpoint
         if self.wrap_output:
-            x[self._output_index] = wrap_angle(x[self._output_index])
+            x[self.output_index] = wrap_angle(x[self.output_index])
             error = wrap_angle(error)
         x[n_m] = error
         return x

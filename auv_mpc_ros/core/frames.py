@@ -42,6 +42,8 @@ Triple = Tuple[float, float, float]
 def wrap_angle(angle):
     """Wrap an angle (rad) into (-pi, pi]; element-wise for arrays, a float for a number."""
     if isinstance(angle, (float, int)):  # the controllers' per-step path: no array overhead
+        if not math.isfinite(angle):
+            return math.nan
         wrapped = math.remainder(angle, 2.0 * math.pi)
         return math.pi if wrapped <= -math.pi else wrapped
     return np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
