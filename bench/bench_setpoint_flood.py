@@ -147,7 +147,7 @@ def flood(duration: float, rate: float, namespace: str) -> FloodFigures:
         begin = clock.now().nanoseconds
         before = {axis: (node.rejected_setpoints, len(commands[axis]))
                   for axis, node in nodes.items()}
-        accepted = {axis: 0 for axis in AXES}
+        accepted = dict.fromkeys(AXES, 0)
         setpoints = {axis: node.setpoint for axis, node in nodes.items()}
         middle = None
         end = begin + round(duration * 1e9)
@@ -199,8 +199,8 @@ def main() -> None:
           f'{figures.flood_seconds:.1f} s')
     for axis in AXES:
         print(f'{axis:9s} commands {figures.commands[axis]:3d} (expected '
-              f'{figures.expected_commands:.0f}), set-point changes seen {figures.accepted[axis]:5d}, '
-              f'rejected {figures.rejected[axis]:5d}')
+              f'{figures.expected_commands:.0f}), set-point changes seen '
+              f'{figures.accepted[axis]:5d}, rejected {figures.rejected[axis]:5d}')
     print(f'traced memory growth over the second half: {figures.memory_growth / 1024:.1f} kB')
 
 

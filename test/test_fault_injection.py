@@ -407,8 +407,8 @@ def test_set_parameters_refuses_bad_fault_settings(name, value, reason):
     ('depth_controller', {'envelope': {'depth_hysteresis': 9.0}}, 'envelope.depth_hysteresis'),
     ('speed_controller', {'failsafe': {'stale_periods': 'three'}}, 'failsafe.stale_periods'),
 ])
-def test_invalid_fault_settings_in_a_params_file_exit_1_with_one_line(tmp_path, section,
-                                                                     parameters, named):
+def test_invalid_fault_settings_in_a_params_file_exit_1_with_one_line(
+        tmp_path, section, parameters, named):
     path = tmp_path / 'bad.yaml'
     path.write_text(yaml.safe_dump({f'/**/{section}': {'ros__parameters': parameters}}))
     process = subprocess.run(
