@@ -200,6 +200,32 @@ def test_stale_state_commands_the_failsafe_then_resumes_bumplessly(ros):
     assert probe.logged(node, Log.INFO, 'MPC control resumed')
 
 
+def test_bad_states_are_counted_and_reported_warn_until_a_good_one(ros):
+    probe = Probe(ros)
+    node = controller(ros, 'steering')
+    probe.setpoints['steering'].publish(Float64(data=0.5))
+    good = VehicleState(u=1.54, yaw=0.4, rudder=0.01)
+    probe.feed(node, good, NS)
+    stamp = conversions.time_message(NS + NS // 5)
+    bad = conversions.state_to_odometry(good, stamp)
+    bad.pose.pose.orientation.w = 0.5  # not a unit quaternion
+    probe.odom.publish(bad)
+    joints = conversions.actuators_message(good, stamp)
+    joints.position[0] = math.nan
+    probe.actuators.publish(joints)
+    assert ros.spin(lambda: node.rejected_states == 2)
+    probe.set_clock(node, NS + NS // 5)
+    result, command, status = probe.step(node, 'steering')
+    assert command == result.input and math.isfinite(command)  # from the last good state
+    assert status.level == DiagnosticStatus.WARN and values(status)['rejected_states'] == '2'
+    # The newest rejection is reported; the log (throttled) has the first one.
+    assert 'message (2 so far)' in status.message and (
+        'not a unit quaternion' in status.message or 'non-finite' in status.message)
+    assert probe.logged(node, Log.WARN, 'message (1 so far)')
+    probe.feed(node, good, NS + 2 * NS // 5)
+    assert probe.step(node, 'steering')[2].level == DiagnosticStatus.OK
+
+
 def test_solver_failure_falls_back_counts_and_warns(ros, monkeypatch):
     probe = Probe(ros)
     node = controller(ros, 'depth')
