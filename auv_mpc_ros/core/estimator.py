@@ -91,21 +91,20 @@ class DisturbanceKalmanFilter:
         unfiltered and restarts the filter, so it can neither overflow nor poison
         the estimates after it.  Non-finite measurements must not reach the filter.
         """
-        measured = np.array(measured, dtype=float)
         if max(map(abs, measured)) > _ABSURD:
             self._prior = None
             self._posterior = np.append(measured, 0.0)
-            return measured
+            return self._posterior[:self._n]
         if self._prior is None:
             self._prior = np.append(measured, 0.0)
-        innovation = measured - self._prior[:self._n]
+        innovation = np.subtract(measured, self._prior[:self._n])
         if self._wrapped is not None:
             innovation[self._wrapped] = wrap_angle(float(innovation[self._wrapped]))
         posterior = self._prior + self.gain @ innovation
         if self._wrapped is not None:
             posterior[self._wrapped] = wrap_angle(float(posterior[self._wrapped]))
         self._posterior = posterior
-        return posterior[:self._n].copy()
+        return posterior[:self._n]
 
     def predict(self, applied_input: float) -> None:
         """Propagate the estimate over one sample with the input applied (input unit)."""
