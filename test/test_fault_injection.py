@@ -200,6 +200,29 @@ def test_stale_state_commands_the_failsafe_then_resumes_bumplessly(ros):
     assert probe.logged(node, Log.INFO, 'MPC control resumed')
 
 
+def test_the_5_hz_timer_flies_into_the_failsafe_when_the_states_stop(ros):
+    # Real time, the node's own timer: states at 20 Hz, then none.
+    probe = Probe(ros)
+    node = ros.add(ControllerNode('depth', namespace=ros.ns, context=ros.context))
+    probe.setpoints['depth'].publish(Float64(data=10.0))
+    clock = node.get_clock()
+    state = VehicleState(u=1.54, down=9.0)
+    deadline = clock.now().nanoseconds + 2 * NS
+    while clock.now().nanoseconds < deadline:
+        probe.publish_state(state, clock.now().nanoseconds)
+        ros.spin(lambda: False, timeout=0.05)
+    assert node.failsafe is None and len(probe.commands['depth']) >= 5
+    count = len(probe.commands['depth'])
+    assert ros.spin(lambda: node.failsafe is Failsafe.STALE, timeout=5.0)
+    assert ros.spin(lambda: len(probe.commands['depth']) >= count + 6, timeout=5.0)
+    tail = [message.data for message in probe.commands['depth'][count:]]
+    # At most 3 periods of MPC commands after the last state, then only the failsafe.
+    first = tail.index(node.params['failsafe.command'])
+    assert first <= 4 and set(tail[first:]) == {node.params['failsafe.command']}
+    name = node.get_fully_qualified_name()
+    assert [s.level for s in probe.statuses if s.name == name][-1] == DiagnosticStatus.ERROR
+
+
 def test_bad_states_are_counted_and_reported_warn_until_a_good_one(ros):
     probe = Probe(ros)
     node = controller(ros, 'steering')
