@@ -35,13 +35,12 @@ def steering_filter(**kwargs):
 def test_noise_is_filtered_and_a_constant_input_disturbance_is_learnt():
     model, estimator = steering_filter()
     rng = np.random.default_rng(3)
-    disturbance, x = 0.02, np.zeros(3)
+    disturbance, x, u = 0.02, np.zeros(3), 0.0
     errors, raw = [], []
     for k in range(1500):
-        u = 0.05 * math.sin(0.05 * k)
         measured = x + rng.normal(0.0, [0.01, 0.002, 0.002])
-        estimate = estimator.update(measured)
-        estimator.predict(u)
+        estimate = estimator.update(measured, u)
+        u = 0.05 * math.sin(0.05 * k)
         if k > 500:
             errors.append(estimate - x)
             raw.append(measured - x)
@@ -57,21 +56,22 @@ def test_noise_is_filtered_and_a_constant_input_disturbance_is_learnt():
 def test_a_heading_measurement_crossing_pi_does_not_jolt_the_estimate():
     _, estimator = steering_filter()
     for _ in range(50):
-        estimator.update([0.0, 0.0, math.pi - 0.001])
-        estimator.predict(0.0)
-    estimate = estimator.update([0.0, 0.0, -math.pi + 0.001])
+        estimator.update([0.0, 0.0, math.pi - 0.001], 0.0)
+    estimate = estimator.update([0.0, 0.0, -math.pi + 0.001], 0.0)
     gap = math.remainder(estimate[2] - math.pi, 2 * math.pi)
     assert abs(gap) < 0.002 and -math.pi < estimate[2] <= math.pi
 
 
 def test_an_absurd_measurement_restarts_the_filter_instead_of_poisoning_it():
     _, estimator = steering_filter()
-    estimator.update([0.0, 0.0, 0.0])
-    estimator.predict(0.0)
-    assert np.all(np.isfinite(estimator.update([1e300, -1e300, 0.0])))
-    estimator.predict(0.0)
+    estimator.update([0.0, 0.0, 0.0], None)
+    estimator.update([0.0, 0.0, 0.0], 0.0)
+    np.testing.assert_array_equal(estimator.update([1e300, -1e300, 0.0], 0.0),
+                                  [1e300, -1e300, 0.0])
+    after = estimator.update([0.1, 0.0, 0.2], 0.0)
+    assert np.all(np.abs(after) < 1.0)
     estimator.reset()
-    np.testing.assert_array_equal(estimator.update([0.1, 0.0, 0.2]), [0.1, 0.0, 0.2])
+    np.testing.assert_array_equal(estimator.update([0.1, 0.0, 0.2], 0.0), [0.1, 0.0, 0.2])
 
 
 @pytest.mark.parametrize('kwargs, message', [

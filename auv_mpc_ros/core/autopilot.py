@@ -186,10 +186,8 @@ class AxisController:
         estimator = self.estimator
         if estimator is None or not all(map(math.isfinite, model_state)):
             return self.controller.step(model_state, setpoint, applied_input=values[-1])
-        result = self.controller.step(estimator.update(model_state), setpoint,
-                                      applied_input=values[-1])
-        estimator.predict(result.input)
-        return result
+        estimate = estimator.update(model_state, self.controller.previous_input)
+        return self.controller.step(estimate, setpoint, applied_input=values[-1])
 
     def reset(self, previous_input: Optional[float] = None) -> None:
         """Forget the memory; the next step starts bumpless from the actuator position."""

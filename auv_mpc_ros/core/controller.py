@@ -48,6 +48,8 @@ _INFINITY = 1e30
 #: Constraint violation (in the constraint's units) tolerated before solving the QP.
 _FEASIBILITY_TOLERANCE = 1e-9
 _DAQP_OPTIMAL = 1
+#: Measurements and set points beyond this magnitude are rejected as implausible.
+_IMPLAUSIBLE = 1e100
 
 
 @dataclass(frozen=True)
@@ -312,16 +314,11 @@ class Controller:
                 applied_input) else min(max(0.0, limits.lower), limits.upper)
             self._previous_input = min(max(fallback, limits.lower), limits.upper)
         u_prev = self._previous_input
-        if state.shape != (self.model.n_states,) or not np.isfinite(state).all() \
-                or not math.isfinite(setpoint):
+        # NaN and inf fail these comparisons too; below 1e100 nothing downstream can overflow.
+        if state.shape != (self.model.n_states,) or not np.abs(state).max() < _IMPLAUSIBLE \
+                or not abs(setpoint) < _IMPLAUSIBLE:
             return StepResult(u_prev, StepStatus.FALLBACK, solve_time=time.perf_counter() - start,
-                              message='non-finite state or set point: input held')
-        with np.errstate(over='ignore', invalid='ignore'):  # absurd inputs end in FALLBACK
-            return self._step(state, setpoint, u_prev, start)
-
-    def _step(self, state: np.ndarray, setpoint: float, u_prev: float,
-              start: float) -> StepResult:
-        limits = self.limits
+                              message='non-finite or implausible state or set point: input held')
         context = self._context
         n = state.size + 1
         context[:n] = self.augmented_state(state, setpoint)

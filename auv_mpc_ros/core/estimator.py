@@ -38,8 +38,9 @@ class DisturbanceKalmanFilter:
     """
     Estimate the state of a sampled model from noisy measurements of every state.
 
-    ``update(measured)`` returns the filtered state for this sample;
-    ``predict(applied_input)`` then propagates it to the next sample.
+    Each sample, ``update(measured, previous_input)`` predicts the estimate over
+    the last period with the input that was applied and corrects it with the
+    new measurement, in one product: x+ = (I - L C)(A x + B u) + L y.
     """
 
     def __init__(self, model: LinearModel, measurement_std: Sequence[float],
@@ -64,49 +65,57 @@ class DisturbanceKalmanFilter:
         if not (process_std > 0.0 and disturbance_std > 0.0):
             raise ValueError('process_std and disturbance_std must be positive')
         A = np.block([[model.A, model.B], [np.zeros((1, n)), np.ones((1, 1))]])
+        B = np.append(model.B[:, 0], 0.0)[:, None]
         C = np.hstack([np.eye(n), np.zeros((n, 1))])
         Q = np.diag(np.append(np.full(n, process_std ** 2), disturbance_std ** 2))
         R = np.diag(measurement_std ** 2)
         P = solve_discrete_are(A.T, C.T, Q, R)
         self.gain = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
-        self._A, self._B = A, np.append(model.B[:, 0], 0.0)
+        correct = np.eye(n + 1) - self.gain @ C
+        # [x+] = [(I - LC) A | (I - LC) B | L] [x; u; y]
+        self._update = np.hstack([correct @ A, correct @ B, self.gain])
+        self._buffer = np.empty(self._update.shape[1])
         self._n = n
         self._wrapped = wrapped_state
-        self._prior = None
+        self._estimate = None
 
     def reset(self) -> None:
         """Forget the estimate; the next measurement is taken as it is."""
-        self._prior = None
+        self._estimate = None
 
     @property
     def disturbance(self) -> float:
         """Return the estimated input disturbance d (input unit), 0.0 before any update."""
-        return 0.0 if self._prior is None else float(self._prior[-1])
+        return 0.0 if self._estimate is None else float(self._estimate[-1])
 
-    def update(self, measured: Sequence[float]) -> np.ndarray:
+    def update(self, measured: Sequence[float], previous_input: Optional[float]) -> np.ndarray:
         """
-        Return the filtered state for this sample from the measured one (state units).
+        Return the filtered state for this sample (state units).
 
+        :param measured: the measured state now.
+        :param previous_input: the input applied since the last update (input
+            unit); None restarts the filter from the measurement.
         An absurd measurement (beyond 1e100 in magnitude) is passed through
         unfiltered and restarts the filter, so it can neither overflow nor poison
         the estimates after it.  Non-finite measurements must not reach the filter.
         """
+        n, estimate = self._n, self._estimate
         if max(map(abs, measured)) > _ABSURD:
-            self._prior = None
-            self._posterior = np.append(measured, 0.0)
-            return self._posterior[:self._n]
-        if self._prior is None:
-            self._prior = np.append(measured, 0.0)
-        innovation = np.subtract(measured, self._prior[:self._n])
-        if self._wrapped is not None:
-            innovation[self._wrapped] = wrap_angle(float(innovation[self._wrapped]))
-        posterior = self._prior + self.gain @ innovation
-        if self._wrapped is not None:
-            posterior[self._wrapped] = wrap_angle(float(posterior[self._wrapped]))
-        self._posterior = posterior
-        return posterior[:self._n]
-
-    def predict(self, applied_input: float) -> None:
-        """Propagate the estimate over one sample with the input applied (input unit)."""
-        if self._prior is not None:  # None: restarted by an absurd measurement
-            self._prior = self._A @ self._posterior + self._B * applied_input
+            self._estimate = None
+            return np.array(measured, dtype=float)
+        if estimate is None or previous_input is None:
+            self._estimate = np.append(measured, 0.0)
+            return self._estimate[:n]
+        buffer = self._buffer
+        buffer[:n + 1] = estimate
+        buffer[n + 1] = previous_input
+        buffer[n + 2:] = measured
+        wrapped = self._wrapped
+        if wrapped is not None:  # measure the angle on the estimate's side of +/-pi
+            buffer[n + 2 + wrapped] = estimate[wrapped] + wrap_angle(
+                float(measured[wrapped] - estimate[wrapped]))
+        estimate = self._update @ buffer
+        if wrapped is not None:
+            estimate[wrapped] = wrap_angle(float(estimate[wrapped]))
+        self._estimate = estimate
+        return estimate[:n]
