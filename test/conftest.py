@@ -19,10 +19,52 @@ Runs before any test module imports rclpy, so every Context created in the
 suite discovers peers on loopback only, in a domain private to this run.
 """
 
+import itertools
 import os
 import random
 import sys
+from types import SimpleNamespace
+
+import pytest
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 101)))
 os.environ.setdefault('AMENT_PREFIX_PATH', sys.prefix)
+
+_namespaces = itertools.count()
+
+
+@pytest.fixture
+def ros(request):
+    """
+    Give a test a private rclpy Context with one SingleThreadedExecutor.
+
+    ``ros.add(node)`` adds a node to the executor and destroys it after the test;
+    ``ros.spin(predicate, timeout)`` spins until the predicate holds (bounded);
+    ``ros.ns`` is a namespace unique to the test.
+    """
+    import rclpy  # only once the environment above is set
+    from rclpy.executors import SingleThreadedExecutor
+
+    from auv_mpc_ros.nodes.params import spin_until
+
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    executor = SingleThreadedExecutor(context=context)
+    nodes = []
+    namespace = f'/{request.module.__name__}_{os.getpid()}_{next(_namespaces)}'
+
+    def add(node):
+        nodes.append(node)
+        executor.add_node(node)
+        return node
+
+    try:
+        yield SimpleNamespace(context=context, executor=executor, add=add, ns=namespace,
+                              nodes=nodes, spin=lambda predicate, timeout=10.0: spin_until(
+                                  executor, predicate, timeout))
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.shutdown(context=context)

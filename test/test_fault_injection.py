@@ -27,7 +27,6 @@ import math
 import os
 import subprocess
 import sys
-from types import SimpleNamespace
 
 from auv_mpc_ros import launcher
 from auv_mpc_ros.core import controller as core_controller
@@ -45,7 +44,6 @@ from nav_msgs.msg import Odometry
 import pytest
 from rcl_interfaces.msg import Log
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -56,30 +54,6 @@ _namespaces = itertools.count()
 NS = 1_000_000_000
 #: Deep enough that the probe never drops a message of a test.
 _RECORD_QOS = qos.reliable(1000)
-
-
-@pytest.fixture
-def ros():
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    executor = SingleThreadedExecutor(context=context)
-    nodes = []
-    namespace = f'/test_fault_{os.getpid()}_{next(_namespaces)}'
-
-    def add(node):
-        nodes.append(node)
-        executor.add_node(node)
-        return node
-
-    try:
-        yield SimpleNamespace(context=context, executor=executor, add=add, ns=namespace,
-                              nodes=nodes, spin=lambda predicate, timeout=10.0: spin_until(
-                                  executor, predicate, timeout))
-    finally:
-        executor.shutdown()
-        for node in nodes:
-            node.destroy_node()
-        rclpy.shutdown(context=context)
 
 
 class Probe:

@@ -14,12 +14,9 @@
 
 """Each node alone on its topics: rates on its clock, lockstep protocol, latching, bad input."""
 
-import itertools
 import math
-import os
 import subprocess
 import sys
-from types import SimpleNamespace
 
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.plant_base import PlantDivergedError
@@ -27,7 +24,7 @@ from auv_mpc_ros.core.plants import initial_state, make_plant
 from auv_mpc_ros.core.vehicle import Commands, VehicleState
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
-from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
+from auv_mpc_ros.nodes.params import PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from auv_mpc_ros.setpoint_cli import main as setpoint_main
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -35,38 +32,12 @@ from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-_namespaces = itertools.count()
 NS = 1_000_000_000
-
-
-@pytest.fixture
-def ros():
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    executor = SingleThreadedExecutor(context=context)
-    nodes = []
-    namespace = f'/test_topics_{os.getpid()}_{next(_namespaces)}'
-
-    def add(node):
-        nodes.append(node)
-        executor.add_node(node)
-        return node
-
-    try:
-        yield SimpleNamespace(context=context, executor=executor, add=add, ns=namespace,
-                              spin=lambda predicate, timeout=10.0: spin_until(
-                                  executor, predicate, timeout))
-    finally:
-        executor.shutdown()
-        for node in nodes:
-            node.destroy_node()
-        rclpy.shutdown(context=context)
 
 
 class Probe:
