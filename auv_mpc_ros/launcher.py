@@ -345,6 +345,12 @@ class Mission(Node):
                 active_constraints=int(values['active_constraints']),
                 solve_time=float(values['solve_time_ms']) * 1e-3, slack=float(values['slack']))
             self._record_result(row, j, result)
+            # The set point the controller flew with, also one from another publisher
+            # (e.g. auv_mpc_setpoint), not just the one this mission sent.
+            try:
+                self._log['setpoints'][row, j] = float(values.get('setpoint', 'nan'))
+            except ValueError:
+                pass
             if self.lockstep:  # the command of the instant, exactly (repr in the status)
                 self._log['commands'][row, j] = result.input
                 answered = self._log['answered'][row]
