@@ -175,3 +175,25 @@ def test_launcher_shuts_down_cleanly_on_a_signal(tmp_path, mode, stop):
     assert not [child for child in children if alive(child)]
     assert 'Traceback' not in ''.join(chunks), ''.join(chunks)
     assert (tmp_path / 'trajectory.csv').is_file()
+
+
+def test_a_setpoint_from_another_publisher_is_flown_and_logged(tmp_path):
+    name = namespace()
+    process = subprocess.Popen(
+        [sys.executable, '-m', 'auv_mpc_ros.launcher', '--namespace', name, '--plant', 'linear',
+         '--depth', '5', '--real-time', '--duration', '8', '--out', str(tmp_path), '--quiet'],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(3.0)
+        cli = subprocess.run(
+            [sys.executable, '-m', 'auv_mpc_ros.setpoint_cli', 'depth', '8', '--namespace', name],
+            capture_output=True, text=True, timeout=60)
+        assert cli.returncode == 0, cli.stderr
+        _, err = process.communicate(timeout=60)
+    finally:
+        process.kill()
+    assert process.returncode == 0, err
+    table = read_csv(tmp_path / 'trajectory.csv')
+    # The logged set point is the one the depth controller reported flying with.
+    logged = table['setpoint_depth'][np.isfinite(table['setpoint_depth'])]
+    assert logged[0] == 5.0 and logged[-1] == 8.0
