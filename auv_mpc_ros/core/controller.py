@@ -347,10 +347,7 @@ class Controller:
                     eta, active = solution
                     delta_u = self.design.L0 @ eta
                     message = 'QP with state limits failed: input limits only this step'
-        delta_u = float(delta_u)
-        if math.isnan(delta_u):  # inf - inf from absurd (finite) measurements
-            delta_u, status, message = 0.0, StepStatus.FALLBACK, 'numerical overflow: input held'
-        delta_u = min(max(delta_u, -limits.rate), limits.rate)
+        delta_u = min(max(float(delta_u), -limits.rate), limits.rate)
         u = min(max(u_prev + delta_u, limits.lower), limits.upper)
         self._previous_state = state
         self._previous_input = u
