@@ -48,6 +48,7 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+from topic_probe import TopicProbe
 import yaml
 
 _namespaces = itertools.count()
@@ -56,20 +57,12 @@ NS = 1_000_000_000
 _RECORD_QOS = qos.reliable(1000)
 
 
-class Probe:
+class Probe(TopicProbe):
     """Test node: publishes states, clock and set points; records commands, statuses, logs."""
 
     def __init__(self, ros):
-        self.ros = ros
-        self.node = ros.add(rclpy.create_node('probe', namespace=ros.ns, context=ros.context))
+        super().__init__(ros)
         node = self.node
-        self.clock = node.create_publisher(Clock, qos.CLOCK_TOPIC, qos.CLOCK_QOS)
-        self.odom = node.create_publisher(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS)
-        self.actuators = node.create_publisher(JointState, qos.ACTUATORS_TOPIC, qos.STATE_QOS)
-        self.setpoints = {axis: node.create_publisher(Float64, topic, qos.SETPOINT_QOS)
-                          for axis, topic in qos.SETPOINT_TOPICS.items()}
-        self.command_publishers = {axis: node.create_publisher(Float64, topic, qos.COMMAND_QOS)
-                                   for axis, topic in qos.COMMAND_TOPICS.items()}
         self.commands = {axis: [] for axis in qos.COMMAND_TOPICS}
         for axis, topic in qos.COMMAND_TOPICS.items():
             node.create_subscription(Float64, topic, self.commands[axis].append, _RECORD_QOS)
@@ -78,11 +71,6 @@ class Probe:
                                  lambda array: self.statuses.extend(array.status), _RECORD_QOS)
         self.logs = []
         node.create_subscription(Log, '/rosout', self.logs.append, _RECORD_QOS)
-
-    def publish_state(self, state: VehicleState, nanoseconds: int) -> None:
-        stamp = conversions.time_message(nanoseconds)
-        self.odom.publish(conversions.state_to_odometry(state, stamp))
-        self.actuators.publish(conversions.actuators_message(state, stamp))
 
     def set_clock(self, node, nanoseconds: int) -> None:
         self.clock.publish(Clock(clock=conversions.time_message(nanoseconds)))

@@ -31,29 +31,20 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
-import rclpy
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+from topic_probe import TopicProbe
 
 NS = 1_000_000_000
 
 
-class Probe:
-    """A test node: publishers and recording subscriptions on the AUV topics."""
+class Probe(TopicProbe):
+    """The shared probe plus recording subscriptions on any topic."""
 
     def __init__(self, ros):
-        self.node = ros.add(rclpy.create_node('probe', namespace=ros.ns, context=ros.context))
+        super().__init__(ros)
         self.received = {}
-        node = self.node
-        self.clock = node.create_publisher(Clock, qos.CLOCK_TOPIC, qos.CLOCK_QOS)
-        self.odom = node.create_publisher(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS)
-        self.actuators = node.create_publisher(JointState, qos.ACTUATORS_TOPIC, qos.STATE_QOS)
-        self.setpoints = {axis: node.create_publisher(Float64, topic, qos.SETPOINT_QOS)
-                          for axis, topic in qos.SETPOINT_TOPICS.items()}
-        self.commands = {axis: node.create_publisher(Float64, topic, qos.COMMAND_QOS)
-                         for axis, topic in qos.COMMAND_TOPICS.items()}
 
     def record(self, message_type, topic, qos_profile, callback=None):
         log = self.received.setdefault(topic, [])
@@ -65,11 +56,6 @@ class Probe:
 
         self.node.create_subscription(message_type, topic, on_message, qos_profile)
         return log
-
-    def publish_state(self, state: VehicleState, nanoseconds: int) -> None:
-        stamp = conversions.time_message(nanoseconds)
-        self.odom.publish(conversions.state_to_odometry(state, stamp))
-        self.actuators.publish(conversions.actuators_message(state, stamp))
 
 
 def controller(ros, axis, **overrides):
@@ -191,7 +177,7 @@ def test_plant_lockstep_publishes_each_instant_and_waits_for_commands(ros):
             return  # a repeat
         stamps.append(stamp)
         for axis, value in (('speed', 6.0), ('steering', 0.05), ('depth', -0.02)):
-            probe.commands[axis].publish(Float64(data=value))
+            probe.command_publishers[axis].publish(Float64(data=value))
 
     odom = probe.record(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS, answer)
     clock = probe.record(Clock, qos.CLOCK_TOPIC, qos.CLOCK_QOS)
@@ -227,8 +213,8 @@ def test_plant_real_time_publishes_odom_in_ros_frames(ros):
     probe = Probe(ros)
     odom = probe.record(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS)
     node = plant(ros)
-    probe.commands['speed'].publish(Float64(data=8.0))
-    probe.commands['depth'].publish(Float64(data=math.nan))
+    probe.command_publishers['speed'].publish(Float64(data=8.0))
+    probe.command_publishers['depth'].publish(Float64(data=math.nan))
     assert ros.spin(lambda: len(odom) >= 5 and node.commands.thrust == 8.0
                     and node.rejected_commands == 1)
     assert node.commands.stern_plane == 0.0  # the actuator held
@@ -267,7 +253,7 @@ def test_setpoint_cli_reaches_a_running_controller(ros):
 def test_a_failing_plant_stops_and_the_node_lives_on(ros):
     probe = Probe(ros)
     odom = probe.record(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS, lambda message: [
-        probe.commands[axis].publish(Float64(data=0.0)) for axis in qos.COMMAND_TOPICS])
+        probe.command_publishers[axis].publish(Float64(data=0.0)) for axis in qos.COMMAND_TOPICS])
     node = plant(ros, lockstep=True)
 
     def diverge(commands, duration):
