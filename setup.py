@@ -70,6 +70,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/config/vehicles', glob('config/vehicles/*.yaml')),
         ('lib/' + PACKAGE, _ros2_run_launchers()),
     ],
     python_requires='>=3.10,<3.13',

@@ -27,13 +27,9 @@
       depth: 0.0                 # m
       heading: 0.0               # rad
       speed: 1.54                # m/s
-    actuators:
-      fin_max: 0.237             # rad (13.6 deg, Prestero)
-      fin_rate_max: 0.5          # rad/s, servo slew limit (above the controller's 0.1 rad / 0.2 s)
-      fin_time_constant: 0.1     # s, first-order lag
-      thrust_min: 0.0            # N
-      thrust_max: 11.0           # N
-      thrust_time_constant: 0.5  # s
+    vehicle: remus100            # vehicle file (config/vehicles/<name>.yaml, or a path): mass,
+                                 # hydrodynamics, propeller and the actuator limits and lags
+                                 # (remus100: fins 13.6 deg, 0.1 s lag; thrust 0..11 N, 0.5 s)
     current:
       speed: 0.0                 # m/s, horizontal ocean current
       direction: 0.0             # rad, direction the current flows towards, clockwise from north
@@ -44,8 +40,8 @@
       linear_velocity_std: 0.0   # m/s
       angular_velocity_std: 0.0  # rad/s
     hydrodynamic_scale: 1.0      # multiplies every hydrodynamic coefficient (robustness studies)
-    net_buoyancy: 0.0            # N, buoyancy - weight of remus100 (weight 299 N); 0.0 = neutral
-                                 # trim; Prestero's REMUS is +7.0 N (306 N), which needs
+    net_buoyancy: 0.0            # N added to the vehicle file's buoyancy (remus100: neutral,
+                                 # 299 N); Prestero's REMUS is +7.0 N (306 N), which needs
                                  # about -8.7 deg of stern plane to fly level at 1.54 m/s
     diagnostics_period: 1.0      # s of wall time between the plant's /diagnostics statuses
 
@@ -74,6 +70,8 @@
       laguerre_pole: 1.0         # 1/s, continuous Laguerre pole p (design report)
       prediction_time: 10.0      # s, Tp (= 50 x 0.2 s)
     limits:
+      follow_vehicle: true       # auv_mpc_sim / the launcher set input_min/max to the vehicle's
+                                 # actuator limits; false: the values below
       input_min: 0.0             # N
       input_max: 11.0            # N
       input_rate_max: 2.0        # N per control period
@@ -112,6 +110,8 @@
       laguerre_pole: 1.0
       prediction_time: 10.0
     limits:
+      follow_vehicle: true       # auv_mpc_sim / the launcher set input_min/max to the vehicle's
+                                 # actuator limits; false: the values below
       input_min: -0.237          # rad
       input_max: 0.237           # rad
       input_rate_max: 0.1        # rad per control period
@@ -148,6 +148,8 @@
       laguerre_pole: 1.0
       prediction_time: 10.0
     limits:
+      follow_vehicle: true       # auv_mpc_sim / the launcher set input_min/max to the vehicle's
+                                 # actuator limits; false: the values below
       input_min: -0.237          # rad
       input_max: 0.237           # rad
       input_rate_max: 0.1        # rad per control period

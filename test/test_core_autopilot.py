@@ -22,6 +22,7 @@ from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.controller import StepStatus
 from auv_mpc_ros.core.models import depth_model
 from auv_mpc_ros.core.vehicle import Commands, Setpoints, VehicleState
+from auv_mpc_ros.core.vehicle_file import load_vehicle
 import numpy as np
 import pytest
 
@@ -63,8 +64,8 @@ def test_match_plant_flies_each_plant_with_its_own_model():
         assert linear[node_name(axis)]['model.source'] == 'paper'
         assert linear[node_name(axis)]['model.actuator_time_constant'] == 0.0
         assert remus[node_name(axis)]['model.source'] == 'remus100'
-        assert remus[node_name(axis)]['model.actuator_time_constant'] == PARAMS[
-            'plant_simulator']['actuators.fin_time_constant']
+        assert remus[node_name(axis)]['model.actuator_time_constant'] == load_vehicle(
+            PARAMS['plant_simulator']['vehicle']).limits.fin_time_constant
     np.testing.assert_array_equal(
         build_axis_controller('depth', linear['depth_controller']).controller.model.B,
         depth_model().B)

@@ -34,6 +34,7 @@ from auv_mpc_ros.core.config import default_params_file
 from auv_mpc_ros.core.controller import StepStatus
 from auv_mpc_ros.core.plant_base import PlantDivergedError
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
+from auv_mpc_ros.core.vehicle_file import load_vehicle
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import check_controller_params, ControllerNode, Failsafe
 from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
@@ -346,8 +347,8 @@ def test_plant_saturates_and_ignores_bad_commands_and_reports_them(ros):
     probe = Probe(ros)
     node = ros.add(PlantSimulator(namespace=ros.ns, context=ros.context, parameter_overrides=[
         Parameter('plant', value='linear'), Parameter('diagnostics_period', value=0.05)]))
-    thrust_max = node.params['actuators.thrust_max']
-    fin_max = node.params['actuators.fin_max']
+    limits = load_vehicle(node.params['vehicle']).limits
+    thrust_max, fin_max = limits.thrust_max, limits.fin_max
     for axis, value in (('speed', 20.0), ('steering', -0.5), ('depth', math.inf),
                         ('depth', math.nan)):
         count = node.rejected_commands + node.saturated_commands

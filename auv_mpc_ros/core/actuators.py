@@ -25,7 +25,6 @@ saturated command at once, still rate-limited (see :func:`instant_actuators`).
 
 from dataclasses import astuple, dataclass
 import math
-from typing import Any, Dict
 
 from numba import njit
 import numpy as np
@@ -68,13 +67,6 @@ class ActuatorLimits:
             raise ValueError(
                 'actuators.thrust_min < thrust_max must hold, got '
                 f'{self.thrust_min}, {self.thrust_max}')
-
-    @classmethod
-    def from_params(cls, params: Dict[str, Any]) -> 'ActuatorLimits':
-        """Build from the flat ``plant_simulator`` params (``actuators.*``); defaults for gaps."""
-        defaults = cls()
-        return cls(**{name: float(params.get(f'actuators.{name}', getattr(defaults, name)))
-                      for name in LIMIT_FIELDS})
 
     def saturate(self, commands: Commands) -> Commands:
         """Return the commands clipped to the fin and thrust limits (no dynamics)."""

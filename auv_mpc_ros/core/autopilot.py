@@ -33,6 +33,7 @@ from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepRe
 from .estimator import DisturbanceKalmanFilter
 from .models import (
     depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag)
+from .plants import follow_vehicle_limits
 from .remus100 import linearise, Remus100Plant
 from .vehicle import Commands, Setpoints, VehicleState
 
@@ -92,7 +93,8 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
     The paper's matrices with instantaneous fins and no state filter fly the
     ``linear`` plant (which is exactly that); ``remus100`` is flown with its
     numerical linearisation and the fin lag of ``plant_simulator``
-    (``actuators.fin_time_constant``): the
+    (the vehicle's ``fin_time_constant``; input limits: see
+    :func:`~auv_mpc_ros.core.plants.follow_vehicle_limits`): the
     paper's depth model is linearly unstable in closed loop on remus100 (its
     stern plane is 0.22-0.44 as effective), and an unmodelled 0.1 s fin lag
     turns the depth loop into a limit cycle.  ValueError for an unknown plant.
@@ -100,7 +102,8 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
     if plant not in PLANT_MODEL_SOURCES:
         raise ValueError(f'unknown plant {plant!r}; choose one of {sorted(PLANT_MODEL_SOURCES)}')
     matched = {node: dict(params) for node, params in params_by_node.items()}
-    lag = 0.0 if plant == 'linear' else matched['plant_simulator']['actuators.fin_time_constant']
+    limits = follow_vehicle_limits(matched)
+    lag = 0.0 if plant == 'linear' else limits.fin_time_constant
     for axis in ('steering', 'depth'):
         matched[node_name(axis)]['model.source'] = PLANT_MODEL_SOURCES[plant]
         matched[node_name(axis)]['model.actuator_time_constant'] = lag

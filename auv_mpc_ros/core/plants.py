@@ -15,14 +15,14 @@
 """
 Build a vehicle plant from the ``plant_simulator`` parameters of ``config/auv_mpc.yaml``.
 
-``plant`` selects the class from :data:`PLANTS`; the other keys
-(``integration_step``, ``seed``, ``actuators.*``, ``current.*``, ``noise.*``,
+``plant`` selects the class from :data:`PLANTS` and ``vehicle`` the vehicle file
+(:mod:`auv_mpc_ros.core.vehicle_file`: the 6-DOF parameters and the actuator
+limits); the other keys (``integration_step``, ``seed``, ``current.*``, ``noise.*``,
 ``hydrodynamic_scale``, ``net_buoyancy``) configure it.  The linear plant also needs the speed
 model of the speed controller (``model.*`` of node ``speed_controller``), so that
 the paper's plant and the controller's model are the same numbers.
 """
 
-from dataclasses import replace
 import math
 from typing import Any, Dict, Mapping, Optional
 
@@ -30,8 +30,9 @@ from .actuators import ActuatorLimits
 from .linear_plant import LinearPlant
 from .models import speed_model
 from .plant_base import NoiseStd, SensorNoise
-from .remus100 import OceanCurrent, Remus100Parameters, Remus100Plant
+from .remus100 import OceanCurrent, Remus100Plant
 from .vehicle import Plant, VehicleState
+from .vehicle_file import load_vehicle, Vehicle, with_net_buoyancy
 
 Params = Mapping[str, Any]
 
@@ -42,24 +43,56 @@ def _noise(params: Params) -> SensorNoise:
     return SensorNoise(std, seed=params.get('seed', 0))
 
 
+def plant_vehicle(params: Params) -> Vehicle:
+    """Return the vehicle of ``params['vehicle']`` (default remus100) with ``net_buoyancy``."""
+    return with_net_buoyancy(load_vehicle(params.get('vehicle', 'remus100')),
+                             float(params.get('net_buoyancy', 0.0)))
+
+
+def actuator_limits(params: Params) -> ActuatorLimits:
+    """Return the actuator limits of the vehicle of ``params`` (both plants saturate at them)."""
+    return plant_vehicle(params).limits
+
+
+#: Controller input limits (min, max) by node, from the vehicle's actuator limits.
+_VEHICLE_INPUT_LIMITS = {
+    'speed_controller': lambda limits: (limits.thrust_min, limits.thrust_max),
+    'steering_controller': lambda limits: (-limits.fin_max, limits.fin_max),
+    'depth_controller': lambda limits: (-limits.fin_max, limits.fin_max),
+}
+
+
+def follow_vehicle_limits(params_by_node: Dict[str, Dict[str, Any]]) -> ActuatorLimits:
+    """
+    Set the controllers' input limits to the vehicle's actuators, in place; return those.
+
+    The vehicle is ``plant_simulator.vehicle``; a controller whose
+    ``limits.follow_vehicle`` is false keeps its ``limits.input_min/max``.
+    """
+    limits = actuator_limits(params_by_node['plant_simulator'])
+    for node, bounds in _VEHICLE_INPUT_LIMITS.items():
+        params = params_by_node.get(node)
+        if params is not None and params.get('limits.follow_vehicle', True):
+            params['limits.input_min'], params['limits.input_max'] = bounds(limits)
+    return limits
+
+
 def _linear(params: Params, speed_params: Params) -> LinearPlant:
     model = speed_model(**{name: float(speed_params[f'model.{name}'])
                            for name in ('mass', 'damping', 'thrust_deduction')
                            if f'model.{name}' in speed_params})
     # The paper's actuators are instantaneous: saturation only, no lag or slew.
     return LinearPlant(dt=float(params.get('integration_step', 0.01)), speed=model,
-                       limits=ActuatorLimits.from_params(params), noise=_noise(params))
+                       limits=actuator_limits(params), noise=_noise(params))
 
 
 def _remus100(params: Params, speed_params: Params) -> Remus100Plant:
     current = OceanCurrent(speed=float(params.get('current.speed', 0.0)),
                            direction=float(params.get('current.direction', 0.0)),
                            vertical=float(params.get('current.vertical', 0.0)))
-    defaults = Remus100Parameters()
-    parameters = replace(
-        defaults, buoyancy=defaults.weight + float(params.get('net_buoyancy', 0.0)))
-    return Remus100Plant(dt=float(params.get('integration_step', 0.01)), parameters=parameters,
-                         limits=ActuatorLimits.from_params(params), current=current,
+    vehicle = plant_vehicle(params)
+    return Remus100Plant(dt=float(params.get('integration_step', 0.01)),
+                         parameters=vehicle.parameters, limits=vehicle.limits, current=current,
                          noise=_noise(params),
                          hydrodynamic_scale=float(params.get('hydrodynamic_scale', 1.0)))
 

@@ -40,7 +40,7 @@ Omitted: propeller torque (``K_prop = -0.543 N m`` in Prestero would heel the
 vehicle ~5 deg), fin drag and stall, the free surface, waves.
 """
 
-from dataclasses import astuple, dataclass, field, fields
+from dataclasses import astuple, dataclass, field, fields, replace
 import math
 from typing import Dict, Optional
 
@@ -62,6 +62,14 @@ def _coefficient(value: float, unit: str, source: str = _PRESTERO, hydro: bool =
 
 def _vehicle(value: float, unit: str, source: str = _PRESTERO_VEHICLE):
     return _coefficient(value, unit, source, hydro=False)
+
+
+def _switch(value, source: str):
+    return field(default=value, metadata={'unit': '-', 'source': source, 'hydro': False})
+
+
+#: Allowed values of the string-valued modelling switches.
+SWITCH_CHOICES = {'hull_drag': ('prestero', 'form'), 'propulsion': ('thrust', 'rpm')}
 
 
 @dataclass(frozen=True)
@@ -131,28 +139,89 @@ class Remus100Parameters:
     M_qdot: float = _coefficient(-4.88, 'kg m^2/rad')
     N_vdot: float = _coefficient(1.93, 'kg m')
     N_rdot: float = _coefficient(-4.88, 'kg m^2/rad')
+    # Modelling switches and the coefficients they bring in (not in the compiled array).
+    added_mass_coriolis: bool = _switch(
+        True, "Prestero's combined coefficients include the added-mass Coriolis (Munk) "
+        'terms; false removes them (X_wq = Z_wdot, ..., M_uw Munk part -(Z_wdot - X_udot))')
+    fin_lift_scale: float = _vehicle(
+        1.0, '-', 'factor on the fin control derivatives Y_uudr, Z_uuds, M_uuds, N_uudr')
+    hull_drag: str = _switch(
+        'prestero', 'surge drag: prestero (X_uu u|u|) or form (-1/2 rho S C_D u|u|)')
+    water_density: float = _vehicle(1026.0, 'kg/m^3', 'sea water (Fossen 2021)')
+    frontal_area: float = _vehicle(0.02835, 'm^2', 'pi d^2 / 4 with d = 0.19 m (hull_drag: form)')
+    drag_coefficient: float = _coefficient(
+        0.42, '-', 'form drag coefficient C_D (hull_drag: form; Fossen 2021 remus100)')
+    propulsion: str = _switch(
+        'thrust', 'thrust: the command is the thrust, lagged by the actuator; rpm: the '
+        'command is turned into a shaft speed n that lags, thrust T = a n|n| + b u_r n')
+    propeller_a: float = _vehicle(0.18, 'N/rps^2', 'rho D^4 K_T0, D = 0.14 m (Fossen 2021)')
+    propeller_b: float = _vehicle(
+        -1.11, 'N/(rps m/s)', 'rho D^3 dK_T/dJ x 0.944 wake factor (Fossen 2021)')
+    rpm_max: float = _vehicle(25.42, 'rps', '1525 rpm (Fossen 2021 remus100)')
+    rpm_time_constant: float = _vehicle(1.0, 's', 'shaft-speed lag (propulsion: rpm)')
 
     def __post_init__(self):
-        values = astuple(self)
-        if not all(math.isfinite(value) for value in values):
-            raise ValueError('REMUS 100 parameters must be finite')
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.type is bool:
+                ok = isinstance(value, bool)
+            elif f.type is str:
+                ok = value in SWITCH_CHOICES[f.name]
+            else:
+                ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
+                      and math.isfinite(value))
+            if not ok:
+                choices = SWITCH_CHOICES.get(f.name, 'true or false' if f.type is bool
+                                             else 'a finite number')
+                raise ValueError(f'vehicle parameter {f.name}: expected {choices}, got {value!r}')
         if not (self.mass > 0.0 and self.weight > 0.0 and self.buoyancy > 0.0
                 and min(self.I_xx, self.I_yy, self.I_zz) > 0.0
                 and 0.0 <= self.thrust_deduction < 1.0):
             raise ValueError(
                 'need mass, weight, buoyancy and inertias > 0 and 0 <= thrust_deduction < 1')
+        if self.propulsion == 'rpm' and not (self.propeller_a > 0.0 and self.rpm_max > 0.0
+                                             and self.rpm_time_constant > 0.0):
+            raise ValueError('propulsion rpm needs propeller_a, rpm_max and rpm_time_constant '
+                             '> 0')
 
     def scaled(self, hydrodynamic_scale: float) -> 'Remus100Parameters':
         """Return a copy with every hydrodynamic coefficient multiplied by the scale (> 0)."""
         if not (math.isfinite(hydrodynamic_scale) and hydrodynamic_scale > 0.0):
             raise ValueError(f'hydrodynamic_scale must be > 0, got {hydrodynamic_scale}')
-        return Remus100Parameters(**{
-            f.name: getattr(self, f.name) * (hydrodynamic_scale if f.metadata['hydro'] else 1.0)
-            for f in fields(self)})
+        if hydrodynamic_scale == 1.0:
+            return self
+        return replace(self, **{f.name: getattr(self, f.name) * hydrodynamic_scale
+                                for f in fields(self) if f.metadata['hydro']})
 
     def to_array(self) -> np.ndarray:
-        """Return the values as a float array in field order (as unpacked by the compiled code)."""
-        return np.array(astuple(self), dtype=float)
+        """
+        Return the coefficients of the equations of motion, as unpacked by the compiled code.
+
+        The values of :data:`EQUATION_FIELDS` with the switches applied: the
+        added-mass Coriolis parts taken out of the combined coefficients when
+        ``added_mass_coriolis`` is false, the fin derivatives times
+        ``fin_lift_scale``, and ``X_uu = -rho S C_D / 2`` for ``hull_drag: form``.
+        """
+        values = {name: getattr(self, name) for name in EQUATION_FIELDS}
+        if not self.added_mass_coriolis:
+            for name, part in _added_mass_parts(self).items():
+                values[name] -= part
+        if self.fin_lift_scale != 1.0:
+            for name in ('Y_uudr', 'Z_uuds', 'M_uuds', 'N_uudr'):
+                values[name] *= self.fin_lift_scale
+        values['X_uu'] = self.surge_drag_coefficient()
+        return np.array([values[name] for name in EQUATION_FIELDS], dtype=float)
+
+    def surge_drag_coefficient(self) -> float:
+        """Return the coefficient (kg/m) of ``u_r|u_r|`` in the surge force (negative)."""
+        if self.hull_drag == 'form':
+            return -0.5 * self.water_density * self.frontal_area * self.drag_coefficient
+        return self.X_uu
+
+    def propeller_array(self) -> np.ndarray:
+        """Return [rpm mode 0/1, a, b, rpm_max, rpm_time_constant] for the compiled code."""
+        return np.array([1.0 if self.propulsion == 'rpm' else 0.0, self.propeller_a,
+                         self.propeller_b, self.rpm_max, self.rpm_time_constant])
 
     def mass_matrix(self) -> np.ndarray:
         """Return M_RB + M_A (6x6, SI) about the origin at the centre of buoyancy."""
@@ -176,15 +245,59 @@ class Remus100Parameters:
 
     def trim_thrust(self, speed: float) -> float:
         """Return the propeller thrust (N) that balances surge drag at ``speed`` (m/s)."""
-        return -self.X_uu * speed * abs(speed) / (1.0 - self.thrust_deduction)
+        return -self.surge_drag_coefficient() * speed * abs(speed) / (1.0 - self.thrust_deduction)
+
+    def propeller_thrust(self, rpm: float, speed: float) -> float:
+        """Return the thrust ``a n|n| + b u n`` (N) at shaft speed ``rpm`` (rps) and ``speed``."""
+        return self.propeller_a * rpm * abs(rpm) + self.propeller_b * speed * rpm
+
+    def propeller_rpm(self, thrust: float, speed: float) -> float:
+        """Return the shaft speed (rps, in [0, rpm_max]) that gives ``thrust`` (N) at ``speed``."""
+        return _rpm_for_thrust(thrust, speed, self.propeller_a, self.propeller_b, self.rpm_max)
+
+    def top_speed(self) -> float:
+        """
+        Return the surge speed (m/s) at which the propeller at ``rpm_max`` balances the drag.
+
+        Only for ``propulsion: rpm``: the root of ``(1 - t_p)(a n^2 + b u n) = -X_uu u^2``.
+        """
+        drag = -self.surge_drag_coefficient() / (1.0 - self.thrust_deduction)
+        n = self.rpm_max
+        linear = -self.propeller_b * n
+        constant = self.propeller_a * n * n
+        if drag <= 0.0:
+            raise ValueError('top_speed needs a positive surge drag')
+        return (-linear + math.sqrt(linear * linear + 4.0 * drag * constant)) / (2.0 * drag)
+
+    def max_thrust(self) -> float:
+        """Return the propeller thrust (N) at ``rpm_max`` and the :meth:`top_speed` (rpm)."""
+        return self.propeller_thrust(self.rpm_max, self.top_speed())
+
+
+#: Fields of :class:`Remus100Parameters` that enter the compiled equations, in array order.
+EQUATION_FIELDS = tuple(f.name for f in fields(Remus100Parameters))[
+    :[f.name for f in fields(Remus100Parameters)].index('N_rdot') + 1]
+
+
+def _added_mass_parts(p: Remus100Parameters) -> Dict[str, float]:
+    """Added-mass Coriolis (Munk) parts of Prestero's combined coefficients (his eq. 3.x)."""
+    return {
+        'X_wq': p.Z_wdot, 'X_qq': p.Z_qdot, 'X_vr': -p.Y_vdot, 'X_rr': -p.Y_rdot,
+        'Y_ur': p.X_udot, 'Y_wp': -p.Z_wdot, 'Y_pq': -p.Z_qdot,
+        'Z_uq': -p.X_udot, 'Z_vp': p.Y_vdot, 'Z_rp': p.Y_rdot,
+        'M_uw': -(p.Z_wdot - p.X_udot), 'M_uq': -p.Z_qdot, 'M_vp': -p.Y_rdot,
+        'M_rp': p.K_pdot - p.N_rdot,
+        'N_uv': -(p.X_udot - p.Y_vdot), 'N_ur': p.Y_rdot, 'N_wp': p.Z_qdot,
+        'N_pq': -(p.K_pdot - p.M_qdot)}
 
 
 def parameter_table(parameters: Remus100Parameters = Remus100Parameters()) -> str:
     """Return a markdown table of every parameter with its value, unit and source."""
     lines = ['| parameter | value | unit | source |', '|---|---|---|---|']
     for f in fields(parameters):
-        lines.append(f'| {f.name} | {getattr(parameters, f.name):g} | {f.metadata["unit"]} '
-                     f'| {f.metadata["source"]} |')
+        value = getattr(parameters, f.name)
+        shown = f'{value:g}' if f.type is float else str(value).lower()
+        lines.append(f'| {f.name} | {shown} | {f.metadata["unit"]} | {f.metadata["source"]} |')
     return '\n'.join(lines)
 
 
@@ -193,19 +306,41 @@ _RUDDER = STATE_FIELDS.index('rudder')
 _STERN_PLANE = STATE_FIELDS.index('stern_plane')
 _THRUST = STATE_FIELDS.index('thrust')
 _N_STATES = len(STATE_FIELDS)
+#: Index of the shaft speed (rps) in the integrated array, after the STATE_FIELDS.
+_RPM = _N_STATES
 #: Largest |pitch| (rad) the Euler-angle kinematics are trusted to (89 deg).
 MAX_PITCH = math.radians(89.0)
 
 
 @njit(cache=True)
-def derivative(x, commands, coefficients, mass_inverse, limits, current, out):
+def _rpm_for_thrust(thrust, speed, a, b, rpm_max):
+    """Shaft speed n >= 0 (rps) solving ``a n^2 + b speed n = thrust``, clipped to rpm_max."""
+    linear = b * speed
+    discriminant = max(linear * linear + 4.0 * a * thrust, 0.0)
+    return min(max((-linear + math.sqrt(discriminant)) / (2.0 * a), 0.0), rpm_max)
+
+
+@njit(cache=True)
+def _surge_through_water(x, current):
+    """Surge velocity through the water (m/s) of state ``x`` in the NED ``current``."""
+    c_theta = math.cos(x[4])
+    s_theta = math.sin(x[4])
+    return x[6] - (math.cos(x[5]) * c_theta * current[0] + math.sin(x[5]) * c_theta * current[1]
+                   - s_theta * current[2])
+
+
+@njit(cache=True)
+def derivative(x, commands, coefficients, mass_inverse, limits, propeller, current, out):
     """
-    Write dx/dt of the 15-element state ``x`` (order of STATE_FIELDS) into ``out``.
+    Write dx/dt of the 16-element state ``x`` (STATE_FIELDS, then shaft speed) into ``out``.
 
     ``commands`` [thrust N, rudder rad, stern_plane rad]; ``coefficients`` a
     :meth:`Remus100Parameters.to_array`; ``mass_inverse`` the inverse of
     :meth:`Remus100Parameters.mass_matrix`; ``limits`` an
-    :meth:`ActuatorLimits.to_array`; ``current`` the NED current (m/s).
+    :meth:`ActuatorLimits.to_array`; ``propeller`` a
+    :meth:`Remus100Parameters.propeller_array`; ``current`` the NED current (m/s).
+    With rpm propulsion the thrust is ``a n|n| + b u_r n`` of the shaft speed
+    ``x[15]``, which lags behind the speed that would give the commanded thrust.
     """
     (m, weight, buoyancy, x_g, y_g, z_g, i_xx, i_yy, i_zz, t_p,
      X_uu, X_wq, X_qq, X_vr, X_rr,
@@ -228,6 +363,7 @@ def derivative(x, commands, coefficients, mass_inverse, limits, current, out):
     rudder = x[12]
     stern_plane = x[13]
     thrust = x[14]
+    rpm_mode = propeller[0] > 0.5
     c_phi = math.cos(phi)
     s_phi = math.sin(phi)
     c_theta = math.cos(theta)
@@ -257,6 +393,13 @@ def derivative(x, commands, coefficients, mass_inverse, limits, current, out):
     u_r = u - u_c
     v_r = v - v_c
     w_r = w - w_c
+    out[_RPM] = 0.0
+    if rpm_mode:
+        rpm = x[_RPM]
+        thrust = propeller[1] * rpm * abs(rpm) + propeller[2] * u_r * rpm
+        wanted = _rpm_for_thrust(min(max(commands[0], limits[3]), limits[4]), u_r,
+                                 propeller[1], propeller[2], propeller[3])
+        out[_RPM] = (wanted - rpm) / propeller[4]
     # Rigid-body Coriolis-centripetal terms -C_RB(nu) nu = -[m w x (v + w x r_g); ...].
     wxv_x = q * w - r * v
     wxv_y = r * u - p * w
@@ -305,12 +448,15 @@ def derivative(x, commands, coefficients, mass_inverse, limits, current, out):
                       + mass_inverse[i, 2] * f_z + mass_inverse[i, 3] * m_x
                       + mass_inverse[i, 4] * m_y + mass_inverse[i, 5] * m_z)
     actuator_rates(rudder, stern_plane, thrust, commands, limits, out[12:])
+    if rpm_mode:  # the thrust entry is an output of the shaft speed, not a state
+        out[_THRUST] = 0.0
 
 
 @njit(cache=True)
-def integrate(x, commands, coefficients, mass_inverse, limits, current, dt, n_steps):
+def integrate(x, commands, coefficients, mass_inverse, limits, propeller, current, dt,
+              n_steps):
     """
-    Advance ``x`` in place by ``n_steps`` classical RK4 steps of ``dt`` seconds.
+    Advance ``x`` (16 values, see :func:`derivative`) in place by ``n_steps`` RK4 steps of dt.
 
     Returns the number of steps completed: fewer than ``n_steps`` when the state
     stopped being finite or |pitch| passed :data:`MAX_PITCH` (x then holds the
@@ -324,16 +470,16 @@ def integrate(x, commands, coefficients, mass_inverse, limits, current, dt, n_st
     stage = np.empty(n)
     for step in range(n_steps):
         instant_actuators(x, _RUDDER, _STERN_PLANE, _THRUST, commands, limits, dt)
-        derivative(x, commands, coefficients, mass_inverse, limits, current, k1)
+        derivative(x, commands, coefficients, mass_inverse, limits, propeller, current, k1)
         for i in range(n):
             stage[i] = x[i] + 0.5 * dt * k1[i]
-        derivative(stage, commands, coefficients, mass_inverse, limits, current, k2)
+        derivative(stage, commands, coefficients, mass_inverse, limits, propeller, current, k2)
         for i in range(n):
             stage[i] = x[i] + 0.5 * dt * k2[i]
-        derivative(stage, commands, coefficients, mass_inverse, limits, current, k3)
+        derivative(stage, commands, coefficients, mass_inverse, limits, propeller, current, k3)
         for i in range(n):
             stage[i] = x[i] + dt * k3[i]
-        derivative(stage, commands, coefficients, mass_inverse, limits, current, k4)
+        derivative(stage, commands, coefficients, mass_inverse, limits, propeller, current, k4)
         finite = True
         for i in range(n):
             stage[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -342,6 +488,10 @@ def integrate(x, commands, coefficients, mass_inverse, limits, current, dt, n_st
             return step
         for i in range(n):
             x[i] = stage[i]
+        if propeller[0] > 0.5:
+            rpm = x[_RPM]
+            x[_THRUST] = (propeller[1] * rpm * abs(rpm)
+                          + propeller[2] * _surge_through_water(x, current) * rpm)
     return n_steps
 
 
@@ -389,10 +539,24 @@ class Remus100Plant(FixedStepPlant):
         self.limits = limits
         self.current = current
         self._coefficients = self.parameters.to_array()
+        self._propeller = self.parameters.propeller_array()
         self._mass_inverse = np.linalg.inv(self.parameters.mass_matrix())
         self._limit_values = limits.to_array()
         self._current_ned = current.ned()
         self._commands = np.zeros(3)
+        #: The integrated array: the state, then the shaft speed (rps; 0 unless rpm propulsion).
+        self._integrated = np.zeros(_N_STATES + 1)
+
+    def reset(self, initial: VehicleState) -> None:
+        """Restart at ``initial``; with rpm propulsion the shaft turns to give its thrust."""
+        super().reset(initial)
+        self._integrated[_RPM] = self._rpm_of(self._x)
+
+    def _rpm_of(self, x: np.ndarray) -> float:
+        if self.parameters.propulsion != 'rpm':
+            return 0.0
+        speed = _surge_through_water(x, self._current_ned)
+        return self.parameters.propeller_rpm(x[_THRUST], speed)
 
     def trim_thrust(self, speed: float) -> float:
         """Return the thrust (N) that holds surge ``speed`` (m/s) in still water."""
@@ -400,17 +564,23 @@ class Remus100Plant(FixedStepPlant):
 
     def derivative(self, state: VehicleState, commands: Commands) -> np.ndarray:
         """Return d(state)/dt (array in STATE_FIELDS order) for ``commands``."""
-        out = np.empty(_N_STATES)
-        derivative(state.to_array(), _command_array(commands), self._coefficients,
-                   self._mass_inverse, self._limit_values, self._current_ned, out)
-        return out
+        x = np.append(state.to_array(), 0.0)
+        x[_RPM] = self._rpm_of(x)
+        out = np.empty(_N_STATES + 1)
+        derivative(x, _command_array(commands), self._coefficients, self._mass_inverse,
+                   self._limit_values, self._propeller, self._current_ned, out)
+        return out[:_N_STATES]
 
     def _advance(self, commands: Commands, n_steps: int) -> None:
         self._commands[0] = commands.thrust
         self._commands[1] = commands.rudder
         self._commands[2] = commands.stern_plane
-        done = integrate(self._x, self._commands, self._coefficients, self._mass_inverse,
-                         self._limit_values, self._current_ned, self.dt, n_steps)
+        integrated = self._integrated
+        integrated[:_N_STATES] = self._x
+        done = integrate(integrated, self._commands, self._coefficients, self._mass_inverse,
+                         self._limit_values, self._propeller, self._current_ned, self.dt,
+                         n_steps)
+        self._x[:] = integrated[:_N_STATES]
         if done < n_steps:
             self._steps += done
             raise PlantDivergedError(

@@ -96,12 +96,8 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
     'initial.heading': _ro(float, 'initial compass heading (rad, clockwise from north)',
                            -_ANGLE, _ANGLE),
     'initial.speed': _ro(float, 'initial surge speed (m/s)', 0.0, 5.0),
-    'actuators.fin_max': _ro(float, 'fin deflection limit (rad)', 0.0, 1.0),
-    'actuators.fin_rate_max': _ro(float, 'fin slew-rate limit (rad/s)', 0.0, 100.0),
-    'actuators.fin_time_constant': _ro(float, 'fin first-order lag (s)', 0.0, 10.0),
-    'actuators.thrust_min': _ro(float, 'lowest propeller thrust (N)', -100.0, 100.0),
-    'actuators.thrust_max': _ro(float, 'highest propeller thrust (N)', -100.0, 100.0),
-    'actuators.thrust_time_constant': _ro(float, 'thrust first-order lag (s)', 0.0, 10.0),
+    'vehicle': _ro(str, 'vehicle file: a path or the name of a shipped one (remus100, '
+                   'remus100-nomunk); its 6-DOF parameters and actuator limits'),
     'current.speed': _ro(float, 'horizontal ocean current (m/s)', 0.0, 5.0),
     'current.direction': _ro(float, 'direction the current flows towards (rad, clockwise '
                              'from north)', -_ANGLE, _ANGLE),
@@ -140,6 +136,9 @@ _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
     'lockstep': _ro(bool, _LOCKSTEP),
     'failsafe.stale_periods': ParamSpec(float, 'control periods without a valid state '
                                         'before the failsafe command', 1.0, 1000.0),
+    'limits.follow_vehicle': _ro(bool, "limits.input_min/max are the vehicle's actuator "
+                                 'limits (plant_simulator.vehicle) when the launcher or '
+                                 'auv_mpc_sim matches the controllers to the plant'),
 }
 #: Controller parameters a params file may leave out (the core then does without).
 _OPTIONAL_SPECS: Dict[str, ParamSpec] = {

@@ -40,10 +40,9 @@ import sys
 import time
 from typing import Callable, List, Mapping, Optional
 
-from auv_mpc_ros.core.actuators import ActuatorLimits
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, node_name
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.plants import initial_state, make_plant
+from auv_mpc_ros.core.plants import actuator_limits, initial_state, make_plant
 from auv_mpc_ros.core.vehicle import Commands
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, params_files, \
@@ -115,7 +114,7 @@ class PlantSimulator(Node):
         self.rejected_commands = 0
         self.saturated_commands = 0
         self._reported = (0, 0)
-        limits = ActuatorLimits.from_params(self.params)
+        limits = actuator_limits(self.params)
         #: Actuator range of each axis (N or rad): commands outside it are saturated.
         self.command_ranges = {'speed': (limits.thrust_min, limits.thrust_max),
                                'steering': (-limits.fin_max, limits.fin_max),

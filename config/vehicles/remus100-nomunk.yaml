@@ -1,0 +1,79 @@
+# Vehicle file: a second REMUS-100 implementation (as in Fossen's Python Vehicle Simulator,
+# 2021): no Munk moment (the added-mass Coriolis terms left out: pitch-stable), fin lift and
+# moment x 0.5, hull form drag 1/2 rho S C_D u^2 = 6.11 u^2 N, and an rpm-driven propeller
+# T = a n|n| + b u n (a = 0.18 N/rps^2, b = -1.11 N/(rps m/s)) whose shaft speed lags 1 s.
+# The thrust limit follows from the propeller at 1525 rpm and the top speed (44.2 N at
+# 2.55 m/s): it is not written here.  SI units; see docs/vehicles.md.
+name: remus100-nomunk
+description: 'REMUS 100 as a second author wrote it: no Munk moment, fins x 0.5, 3.8x the hull drag, rpm propeller with a 1 s lag'
+parameters:
+  mass: {value: 30.48, unit: kg, source: 'Prestero 2001, REMUS vehicle parameters'}
+  weight: {value: 299.0, unit: N, source: 'Prestero 2001, REMUS vehicle parameters'}
+  buoyancy: {value: 299.0, unit: N, source: 'neutral trim; Prestero 2001 gives 306 N (7 N positive), see net_buoyancy'}
+  x_g: {value: 0.0, unit: m, source: 'Prestero 2001, REMUS vehicle parameters'}
+  y_g: {value: 0.0, unit: m, source: 'Prestero 2001, REMUS vehicle parameters'}
+  z_g: {value: 0.0196, unit: m, source: 'Prestero 2001: centre of gravity below the CB'}
+  I_xx: {value: 0.177, unit: kg m^2, source: 'Prestero 2001, REMUS vehicle parameters'}
+  I_yy: {value: 3.45, unit: kg m^2, source: 'Prestero 2001, REMUS vehicle parameters'}
+  I_zz: {value: 3.45, unit: kg m^2, source: 'Prestero 2001, REMUS vehicle parameters'}
+  thrust_deduction: {value: 0.1, unit: '-', source: 'Prasad & Swarup speed model, t_p'}
+  X_uu: {value: -1.62, unit: kg/m, source: 'Prestero 2001, REMUS coefficient summary'}
+  X_wq: {value: -35.5, unit: kg/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  X_qq: {value: -1.93, unit: kg m/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  X_vr: {value: 35.5, unit: kg/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  X_rr: {value: -1.93, unit: kg m/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  Y_vv: {value: -131.0, unit: kg/m, source: 'Prestero 2001, REMUS coefficient summary (= Z_ww; some copies print -1.31e3)'}
+  Y_rr: {value: 0.632, unit: kg m/rad^2, source: 'Prestero 2001, REMUS coefficient summary'}
+  Y_uv: {value: -28.6, unit: kg/m, source: 'Prestero 2001, REMUS coefficient summary'}
+  Y_wp: {value: 35.5, unit: kg/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  Y_ur: {value: 5.22, unit: kg/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  Y_pq: {value: 1.93, unit: kg m/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  Y_uudr: {value: 9.64, unit: kg/(m rad), source: 'Prestero 2001, REMUS coefficient summary'}
+  Z_ww: {value: -131.0, unit: kg/m, source: 'Prestero 2001, REMUS coefficient summary'}
+  Z_qq: {value: -0.632, unit: kg m/rad^2, source: 'Prestero 2001, REMUS coefficient summary'}
+  Z_uw: {value: -28.6, unit: kg/m, source: 'Prestero 2001, REMUS coefficient summary'}
+  Z_uq: {value: -5.22, unit: kg/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  Z_vp: {value: -35.5, unit: kg/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  Z_rp: {value: 1.93, unit: kg/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  Z_uuds: {value: -9.64, unit: kg/(m rad), source: 'Prestero 2001, REMUS coefficient summary'}
+  K_pp: {value: -0.0013, unit: kg m^2/rad^2, source: 'Prestero 2001, REMUS coefficient summary (some copies -0.130)'}
+  M_ww: {value: 3.18, unit: kg, source: 'Prestero 2001, REMUS coefficient summary'}
+  M_qq: {value: -188.0, unit: kg m^2/rad^2, source: 'Prestero 2001, REMUS coefficient summary (some copies use -9.40)'}
+  M_uw: {value: 24.0, unit: kg, source: 'Prestero 2001, REMUS coefficient summary'}
+  M_uq: {value: -2.0, unit: kg m/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  M_vp: {value: -1.93, unit: kg m/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  M_rp: {value: 4.86, unit: kg m^2/rad^2, source: 'Prestero 2001, REMUS coefficient summary'}
+  M_uuds: {value: -6.15, unit: kg/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  N_vv: {value: -3.18, unit: kg, source: 'Prestero 2001, REMUS coefficient summary'}
+  N_rr: {value: -94.0, unit: kg m^2/rad^2, source: 'Prestero 2001, REMUS coefficient summary'}
+  N_uv: {value: -24.0, unit: kg, source: 'Prestero 2001, REMUS coefficient summary'}
+  N_ur: {value: -2.0, unit: kg m/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  N_wp: {value: -1.93, unit: kg m/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  N_pq: {value: -4.86, unit: kg m^2/rad^2, source: 'Prestero 2001, REMUS coefficient summary'}
+  N_uudr: {value: -6.15, unit: kg/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  X_udot: {value: -0.93, unit: kg, source: 'Prestero 2001, REMUS coefficient summary'}
+  Y_vdot: {value: -35.5, unit: kg, source: 'Prestero 2001, REMUS coefficient summary'}
+  Y_rdot: {value: 1.93, unit: kg m/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  Z_wdot: {value: -35.5, unit: kg, source: 'Prestero 2001, REMUS coefficient summary'}
+  Z_qdot: {value: -1.93, unit: kg m/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  K_pdot: {value: -0.0141, unit: kg m^2/rad, source: 'Prestero 2001, REMUS coefficient summary (agrees with M_rp = K_pdot - N_rdot = 4.86)'}
+  M_wdot: {value: -1.93, unit: kg m, source: 'Prestero 2001, REMUS coefficient summary'}
+  M_qdot: {value: -4.88, unit: kg m^2/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  N_vdot: {value: 1.93, unit: kg m, source: 'Prestero 2001, REMUS coefficient summary'}
+  N_rdot: {value: -4.88, unit: kg m^2/rad, source: 'Prestero 2001, REMUS coefficient summary'}
+  added_mass_coriolis: {value: false, unit: '-', source: 'second implementation: no Munk moment'}
+  fin_lift_scale: {value: 0.5, unit: '-', source: 'second implementation: fins 0.5 as effective'}
+  hull_drag: {value: form, unit: '-', source: 'second implementation: form drag'}
+  water_density: {value: 1026.0, unit: kg/m^3, source: sea water (Fossen 2021)}
+  frontal_area: {value: 0.02835, unit: m^2, source: 'pi d^2 / 4 with d = 0.19 m (hull_drag: form)'}
+  drag_coefficient: {value: 0.42, unit: '-', source: 'Fossen 2021 remus100: 1/2 rho S C_D = 6.11 kg/m'}
+  propulsion: {value: rpm, unit: '-', source: 'second implementation: rpm-driven propeller'}
+  propeller_a: {value: 0.18, unit: N/rps^2, source: 'rho D^4 K_T0, D = 0.14 m (Fossen 2021)'}
+  propeller_b: {value: -1.11, unit: N/(rps m/s), source: rho D^3 dK_T/dJ x 0.944 wake factor (Fossen 2021)}
+  rpm_max: {value: 25.42, unit: rps, source: 1525 rpm (Fossen 2021 remus100)}
+  rpm_time_constant: {value: 1.0, unit: s, source: 'shaft-speed lag (propulsion: rpm)'}
+actuators:
+  fin_max: {value: 0.237, unit: rad, source: 'Prestero 2001: +/- 13.6 deg'}
+  fin_rate_max: {value: 0.5, unit: rad/s, source: servo slew limit (assumed)}
+  fin_time_constant: {value: 0.1, unit: s, source: first-order servo lag (Fossen 2021 remus100)}
+  thrust_min: {value: 0.0, unit: N, source: propeller does not reverse}
