@@ -60,6 +60,7 @@
       disturbance_std: 0.3       # N per sample: the thrust needed changes fast in a dive
       measurement_std:           # sensor noise of each model state
         u: 0.01                    # m/s
+        thrust: 0.05               # N (propeller thrust feedback, with the thrust lag model)
     mpc:
       laguerre_pole: 0.5         # discrete Laguerre pole a, 0 <= a < 1
       laguerre_terms: 5          # N (Table II control horizon)
@@ -100,6 +101,9 @@
         r: 0.002                   # rad/s
         psi: 0.002                 # rad
         rudder: 0.001              # rad (fin position feedback)
+      current_std: 0.003         # m/s per sample: random walk of the current the velocity
+                                 # sensors see (over ground) on top of the water-relative
+                                 # velocity of the model; 0.0 = no current state
     mpc:
       laguerre_pole: 0.5
       laguerre_terms: 5
@@ -137,6 +141,9 @@
         z: 0.02                    # m (pressure sensor)
         theta: 0.002               # rad
         stern_plane: 0.001         # rad (fin position feedback)
+      current_std: 0.003         # m/s per sample: random walk of the current the velocity
+                                 # sensors see (over ground) on top of the water-relative
+                                 # velocity of the model; 0.0 = no current state
     mpc:
       laguerre_pole: 0.5
       laguerre_terms: 5

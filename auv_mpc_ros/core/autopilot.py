@@ -32,10 +32,12 @@ import numpy as np
 from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
 from .estimator import DisturbanceKalmanFilter
 from .models import (
-    depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag)
-from .plants import follow_vehicle_limits
+    depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag,
+    zoh)
+from .plants import follow_vehicle_limits, plant_vehicle
 from .remus100 import linearise, Remus100Plant
 from .vehicle import Commands, Setpoints, VehicleState
+from .vehicle_file import load_vehicle
 
 AXES = ('speed', 'steering', 'depth')
 COMMAND_FIELDS = {'speed': 'thrust', 'steering': 'rudder', 'depth': 'stern_plane'}
@@ -57,8 +59,8 @@ PLANT_MODEL_SOURCES = {'linear': 'paper', 'remus100': 'remus100'}
 
 
 @lru_cache(maxsize=None)
-def _remus100_models(speed: float) -> Dict[str, LinearModel]:
-    return linearise(Remus100Plant(), speed)
+def _remus100_models(speed: float, vehicle: str) -> Dict[str, LinearModel]:
+    return linearise(Remus100Plant(parameters=load_vehicle(vehicle).parameters), speed)
 
 
 def _speed_model(params: Mapping, speed: float) -> LinearModel:
@@ -71,18 +73,18 @@ def _fin_model(axis: str) -> Callable[[Mapping, float], LinearModel]:
     """
     Steering or depth model from ``model.source``: the paper's matrices or remus100's.
 
-    The remus100 model is its linearisation at the given surge speed; the paper
-    gives only the one at 1.54 m/s.
+    The remus100 model is the linearisation of the vehicle file ``model.vehicle``
+    (default remus100) at the given surge speed; the paper gives only the one at 1.54 m/s.
     """
     paper = {'steering': steering_model, 'depth': depth_model}[axis]
-    sources = {'paper': lambda speed: paper(),
-               'remus100': lambda speed: _remus100_models(speed)[axis]}
+    sources = {'paper': lambda speed, vehicle: paper(),
+               'remus100': lambda speed, vehicle: _remus100_models(speed, vehicle)[axis]}
 
     def build(params: Mapping, speed: float) -> LinearModel:
         source = params['model.source']
         if source not in sources:
             raise ValueError(f'model.source must be one of {sorted(sources)}, got {source!r}')
-        return sources[source](speed)
+        return sources[source](speed, params.get('model.vehicle', 'remus100'))
     return build
 
 
@@ -104,13 +106,34 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
     matched = {node: dict(params) for node, params in params_by_node.items()}
     limits = follow_vehicle_limits(matched)
     lag = 0.0 if plant == 'linear' else limits.fin_time_constant
+    vehicle = matched['plant_simulator'].get('vehicle', 'remus100')
     for axis in ('steering', 'depth'):
         matched[node_name(axis)]['model.source'] = PLANT_MODEL_SOURCES[plant]
         matched[node_name(axis)]['model.actuator_time_constant'] = lag
+        matched[node_name(axis)]['model.vehicle'] = vehicle
     if plant == 'linear':  # the paper's noise-free plant, flown by the paper's bare MPC
         for axis in AXES:
             matched[node_name(axis)]['estimator.enabled'] = False
+    else:
+        matched[node_name('speed')].update(_speed_model_of(plant_vehicle(
+            matched['plant_simulator']), limits.thrust_time_constant))
     return matched
+
+
+def _speed_model_of(vehicle, thrust_time_constant: float) -> Dict[str, float]:
+    """
+    Speed-model parameters of a 6-DOF vehicle: its surge mass, drag tangent, propeller lag.
+
+    The damping is the tangent of the surge drag at the nominal speed, and the
+    lag that of the thrust: the shaft-speed lag of an rpm-driven propeller
+    (thrust ~ n^2 has the same small-signal time constant), else the thrust lag.
+    """
+    p = vehicle.parameters
+    lag = p.rpm_time_constant if p.propulsion == 'rpm' else thrust_time_constant
+    return {'model.mass': p.mass - p.X_udot,
+            'model.damping': -2.0 * p.surge_drag_coefficient() * NOMINAL_SPEED,
+            'model.thrust_deduction': p.thrust_deduction,
+            'model.actuator_time_constant': lag}
 
 
 def _depth_limits(params: Mapping) -> Tuple[StateLimit, ...]:
@@ -270,6 +293,10 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
                           _estimator_from_params(axis, params, controller))
 
 
+#: Per axis: the velocity state measured over ground, and the states its current moves.
+CURRENT_STATES = {'steering': ('v', ()), 'depth': ('w', ('z',))}
+
+
 def _estimator_from_params(axis: str, params: Mapping,
                            controller: Controller) -> Optional[DisturbanceKalmanFilter]:
     """Build the state filter of ``estimator.*`` (None unless ``estimator.enabled``)."""
@@ -279,11 +306,23 @@ def _estimator_from_params(axis: str, params: Mapping,
     names = [f'estimator.measurement_std.{state}' for state in model.state_names]
     _require(params, names + ['estimator.process_std', 'estimator.disturbance_std'])
     wrapped = controller.output_index if controller.wrap_output else None
+    current_std = params.get('estimator.current_std', 0.0)
+    current = {}
+    if axis in CURRENT_STATES and current_std > 0.0:
+        velocity, integrators = CURRENT_STATES[axis]
+        current = {'current_state': model.state_index(velocity), 'current_std': current_std,
+                   'current_integrators': tuple(model.state_index(s) for s in integrators)}
+    if axis == 'speed' and params.get('model.actuator_time_constant', 0.0) > 0.0:
+        # d is a force (the drag error of the speed model's tangent away from its
+        # speed) acting where the thrust acts, not a bias of the measured thrust.
+        effect = np.array(model.A[:, -1])
+        effect[-1] = 0.0
+        current['disturbance_input'] = zoh(model.A, effect, controller.settings.sample_time)[1][:, 0]
     try:
         return DisturbanceKalmanFilter(
             model.discretise(controller.settings.sample_time),
             [params[name] for name in names], params['estimator.process_std'],
-            params['estimator.disturbance_std'], wrapped_state=wrapped)
+            params['estimator.disturbance_std'], wrapped_state=wrapped, **current)
     except (ValueError, TypeError) as error:
         raise ValueError(f'{node_name(axis)} estimator.* parameters: {error}') from None
 

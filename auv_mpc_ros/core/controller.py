@@ -50,6 +50,10 @@ _FEASIBILITY_TOLERANCE = 1e-9
 _DAQP_OPTIMAL = 1
 #: Measurements and set points beyond this magnitude are rejected as implausible.
 _IMPLAUSIBLE = 1e100
+#: Control periods at an input limit without progress before a set point is called unreachable.
+UNREACHABLE_PERIODS = 25
+#: Relative shrink of |output error| over those periods that still counts as progress.
+_PROGRESS = 0.01
 
 
 @dataclass(frozen=True)
@@ -143,7 +147,10 @@ class StepResult:
     ``input`` is the command to hold for one period (input unit), ``active_constraints``
     the number of constraints active at the QP solution, ``solve_time`` the wall time of
     the step (s), ``slack`` the largest state-constraint softening, ``message`` a reason
-    for anything unusual (empty when all is well).
+    for anything unusual (empty when all is well).  ``unreachable`` is True when the
+    input has sat at a magnitude limit, wanting more, for :data:`UNREACHABLE_PERIODS`
+    periods while the output error did not shrink: the set point cannot be reached
+    with the actuator available (``message`` says which limit).
     """
 
     input: float  # noqa: A003 - the MPC input u, the name used throughout the paper
@@ -152,6 +159,7 @@ class StepResult:
     solve_time: float = 0.0
     slack: float = 0.0
     message: str = ''
+    unreachable: bool = False
 
 
 class Controller:
@@ -271,11 +279,13 @@ class Controller:
         self._previous_state = None
         self._previous_input = previous_input
         self._sense = np.zeros(self._qp_blower.size, dtype=np.int32)
+        self._saturated_errors = []
 
     def take_memory(self, other: 'Controller') -> None:
         """Continue from ``other``'s memory (previous state and input): a bumpless hand-over."""
         self._previous_state = other._previous_state
         self._previous_input = other._previous_input
+        self._saturated_errors = list(other._saturated_errors)
         self._sense[:] = 0
 
     @property
@@ -348,10 +358,29 @@ class Controller:
                     delta_u = self.design.L0 @ eta
                     message = 'QP with state limits failed: input limits only this step'
         delta_u = min(max(float(delta_u), -limits.rate), limits.rate)
-        u = min(max(u_prev + delta_u, limits.lower), limits.upper)
+        wanted = u_prev + delta_u
+        u = min(max(wanted, limits.lower), limits.upper)
         self._previous_state = state
         self._previous_input = u
-        return StepResult(u, status, active, time.perf_counter() - start, slack, message)
+        unreachable = self._track_saturation(wanted, u, abs(float(context[n - 1])))
+        if unreachable and not message:
+            message = (f'set point {setpoint:.3g} {self.model.state_units[self.output_index]} '
+                       f'not reachable: {self.model.input_name} at its {u:.1f} '
+                       f'{self.model.input_unit} limit')
+        return StepResult(u, status, active, time.perf_counter() - start, slack, message,
+                          unreachable)
+
+    def _track_saturation(self, wanted: float, applied: float, error: float) -> bool:
+        """Tell whether the input has been pinned at a limit without progress long enough."""
+        history = self._saturated_errors
+        if wanted == applied:
+            history.clear()
+            return False
+        history.append(error)
+        if len(history) <= UNREACHABLE_PERIODS:
+            return False
+        del history[0]
+        return error > (1.0 - _PROGRESS) * history[0]
 
     def _solve_qp(self, x: np.ndarray, h: np.ndarray):
         """Solve the full QP; return (eta, active count, max slack) or None on failure."""

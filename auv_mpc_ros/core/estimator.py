@@ -20,9 +20,17 @@ sensor noise into large, fast state increments; filtering the state first keeps
 the predictions sane.  The filter's model is the controller's own, augmented
 with a constant input disturbance d (x+ = A x + B (u + d), d+ = d) so that the
 estimate stays unbiased, and the loop offset-free, under model error.
+
+In a current the navigation sensors measure velocity over ground, while the
+hydrodynamics (the model) act on velocity through the water.  With a current
+state c (one body-axis current component, a random walk) the filter measures
+v_ground = v + c and integrates c into the positions that move with the
+ground velocity (depth for heave), so the controller gets the water-relative
+velocity: a start in a cross current no longer looks like a sideslip to be
+corrected with full rudder.
 """
 
-from typing import Optional, Sequence
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.linalg import solve_discrete_are
@@ -45,7 +53,9 @@ class DisturbanceKalmanFilter:
 
     def __init__(self, model: LinearModel, measurement_std: Sequence[float],
                  process_std: float, disturbance_std: float,
-                 wrapped_state: Optional[int] = None):
+                 wrapped_state: Optional[int] = None, current_state: Optional[int] = None,
+                 current_std: float = 0.0, current_integrators: Tuple[int, ...] = (),
+                 disturbance_input: Optional[np.ndarray] = None):
         """
         Design the steady-state gain.
 
@@ -54,6 +64,14 @@ class DisturbanceKalmanFilter:
         :param process_std: process noise on each state per sample (state units).
         :param disturbance_std: random-walk rate of the input disturbance (input unit/sample).
         :param wrapped_state: index of an angle state whose innovation is wrapped.
+        :param current_state: index of the velocity state measured over ground (with
+            the current added); None: no current state.
+        :param current_std: random-walk rate of the current (state unit per sample).
+        :param current_integrators: indices of the states whose rate includes the
+            current (ground-velocity kinematics, e.g. depth for heave).
+        :param disturbance_input: how d enters the sampled state (default the input's
+            B); with an actuator-lag model, the actuator's effect on the vehicle states,
+            so that d models a force (e.g. drag error), not a bias of the measured actuator.
         """
         if not model.is_discrete:
             raise ValueError('DisturbanceKalmanFilter needs a discrete model')
@@ -64,20 +82,56 @@ class DisturbanceKalmanFilter:
                              f'{measurement_std.tolist()}')
         if not (process_std > 0.0 and disturbance_std > 0.0):
             raise ValueError('process_std and disturbance_std must be positive')
-        A = np.block([[model.A, model.B], [np.zeros((1, n)), np.ones((1, 1))]])
-        B = np.append(model.B[:, 0], 0.0)[:, None]
-        C = np.hstack([np.eye(n), np.zeros((n, 1))])
-        Q = np.diag(np.append(np.full(n, process_std ** 2), disturbance_std ** 2))
+        extra = 1 if current_state is None else 2
+        if current_state is not None and not (0 <= current_state < n and current_std > 0.0):
+            raise ValueError(f'current_state must index one of the {n} states and '
+                             f'current_std be positive, got {current_state}, {current_std}')
+        A = np.eye(n + extra)
+        A[:n, :n] = model.A
+        A[:n, n] = model.B[:, 0] if disturbance_input is None else disturbance_input
+        B = np.append(model.B[:, 0], np.zeros(extra))[:, None]
+        C = np.hstack([np.eye(n), np.zeros((n, extra))])
+        noise = [process_std ** 2] * n + [disturbance_std ** 2]
+        if current_state is not None:
+            C[current_state, n + 1] = 1.0
+            for row in current_integrators:
+                A[row, n + 1] = model.sample_time
+            noise.append(current_std ** 2)
+        Q = np.diag(noise)
         R = np.diag(measurement_std ** 2)
         P = solve_discrete_are(A.T, C.T, Q, R)
         self.gain = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
-        correct = np.eye(n + 1) - self.gain @ C
+        correct = np.eye(n + extra) - self.gain @ C
         # [x+] = [(I - LC) A | (I - LC) B | L] [x; u; y]
         self._update = np.hstack([correct @ A, correct @ B, self.gain])
         self._buffer = np.empty(self._update.shape[1])
         self._n = n
+        self._extra = extra
+        self._current_state = current_state
+        self._model_A, self._model_B = model.A, model.B[:, 0]
         self._wrapped = wrapped_state
         self._estimate = None
+
+    def _initial_estimate(self, measured: Sequence[float],
+                          previous_input: Optional[float]) -> np.ndarray:
+        """
+        Start from the measurement, no disturbance and (with a current state) trim flight.
+
+        The water-relative velocity is taken at the equilibrium of its own model row
+        given the other states and the input, the rest of the measured velocity is the
+        current: a vehicle started (or restarted) in steady flight in a current is
+        seen in equilibrium, not sideslipping at the current's speed.
+        """
+        estimate = np.append(np.asarray(measured, dtype=float), np.zeros(self._extra))
+        i = self._current_state
+        if i is not None:
+            row = self._model_A[i].copy()
+            row[i] = 0.0
+            u = 0.0 if previous_input is None else previous_input
+            water = (row @ estimate[:self._n] + self._model_B[i] * u) / (1.0 - self._model_A[i, i])
+            estimate[self._n + 1] = estimate[i] - water
+            estimate[i] = water
+        return estimate
 
     def reset(self) -> None:
         """Forget the estimate; the next measurement is taken as it is."""
@@ -86,7 +140,14 @@ class DisturbanceKalmanFilter:
     @property
     def disturbance(self) -> float:
         """Return the estimated input disturbance d (input unit), 0.0 before any update."""
-        return 0.0 if self._estimate is None else float(self._estimate[-1])
+        return 0.0 if self._estimate is None else float(self._estimate[self._n])
+
+    @property
+    def current(self) -> float:
+        """Return the estimated current component (state unit), 0.0 without a current state."""
+        if self._estimate is None or self._extra == 1:
+            return 0.0
+        return float(self._estimate[self._n + 1])
 
     def update(self, measured: Sequence[float], previous_input: Optional[float]) -> np.ndarray:
         """
@@ -99,20 +160,20 @@ class DisturbanceKalmanFilter:
         unfiltered and restarts the filter, so it can neither overflow nor poison
         the estimates after it.  Non-finite measurements must not reach the filter.
         """
-        n, estimate = self._n, self._estimate
+        n, extra, estimate = self._n, self._extra, self._estimate
         if max(map(abs, measured)) > _ABSURD:
             self._estimate = None
             return np.array(measured, dtype=float)
         if estimate is None or previous_input is None:
-            self._estimate = np.append(measured, 0.0)
+            self._estimate = self._initial_estimate(measured, previous_input)
             return self._estimate[:n]
         buffer = self._buffer
-        buffer[:n + 1] = estimate
-        buffer[n + 1] = previous_input
-        buffer[n + 2:] = measured
+        buffer[:n + extra] = estimate
+        buffer[n + extra] = previous_input
+        buffer[n + extra + 1:] = measured
         wrapped = self._wrapped
         if wrapped is not None:  # measure the angle on the estimate's side of +/-pi
-            buffer[n + 2 + wrapped] = estimate[wrapped] + wrap_angle(
+            buffer[n + extra + 1 + wrapped] = estimate[wrapped] + wrap_angle(
                 float(measured[wrapped] - estimate[wrapped]))
         estimate = self._update @ buffer
         if wrapped is not None:

@@ -30,6 +30,13 @@ output at ``t_s``, ``r`` the final set point, ``D = r - y0``):
   errors wrapped into (-pi, pi]), plus RMS and max |error|;
 * control effort: total variation sum |u[k] - u[k-1]| of the commanded
   input (input units); peak input: max |u|;
+* reversals: sign changes of the command's moves Delta u = u[k] - u[k-1],
+  ignoring moves below :data:`REVERSAL_DEAD_BAND` of the rate limit (servo
+  reversals wear the actuator);
+* hold excursion: the largest |error| once the output has reached its set
+  point (within :data:`HOLD_BAND` of the step, or from the start) in each
+  segment of constant set point: what a current or a disturbance costs
+  while the axis is holding (e.g. the heading swing of a start in a current);
 * constraint violations: control instants whose command leaves
   [input_min, input_max], whose change exceeds input_rate_max, or whose
   true limited state (pitch for depth) exceeds its bound, each beyond a
@@ -56,6 +63,13 @@ VIOLATION_TOLERANCE = 1e-6
 
 #: Fraction of the step segment averaged for the steady-state error.
 STEADY_STATE_FRACTION = 0.1
+
+#: Moves below this fraction of the input rate limit do not count as reversals.
+REVERSAL_DEAD_BAND = 0.01
+
+#: Band within which the output has reached its set point, for the hold excursion:
+#: this fraction of the step, or this many output units (m/s, rad, m) at least.
+HOLD_BAND = 0.02
 
 
 def _first_crossing(time: np.ndarray, progress: np.ndarray, level: float) -> Optional[float]:
@@ -126,6 +140,34 @@ def total_variation(signal: np.ndarray) -> float:
     return float(np.sum(np.abs(np.diff(np.asarray(signal, dtype=float)))))
 
 
+def reversals(command: np.ndarray, dead_band: float) -> int:
+    """Count sign changes of the moves of ``command`` larger than ``dead_band`` (input units)."""
+    moves = np.diff(np.asarray(command, dtype=float))
+    signs = np.sign(moves[np.abs(moves) > dead_band])
+    return int(np.count_nonzero(signs[1:] != signs[:-1]))
+
+
+def hold_excursion(setpoint: np.ndarray, error: np.ndarray, band: float) -> float:
+    """
+    Largest |error| after the output first comes within the band in each constant set-point segment.
+
+    :param setpoint: set point per sample; a segment is a run of equal values.
+    :param error: set point minus output per sample (wrapped for angles).
+    :param band: absolute band (output units) for a segment that starts on target;
+        a segment after a step of size D uses ``band`` or 2 % of |D|, the larger.
+    """
+    setpoint = np.asarray(setpoint, dtype=float)
+    magnitude = np.abs(np.asarray(error, dtype=float))
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(setpoint) != 0.0) + 1, [setpoint.size]])
+    worst = 0.0
+    for begin, end in zip(starts[:-1], starts[1:]):
+        step = abs(setpoint[begin] - setpoint[begin - 1]) if begin > 0 else 0.0
+        inside = np.flatnonzero(magnitude[begin:end] <= max(band, HOLD_BAND * step))
+        if inside.size:
+            worst = max(worst, float(magnitude[begin + inside[0]:end].max()))
+    return worst
+
+
 @dataclass(frozen=True)
 class AxisLimits:
     """
@@ -193,6 +235,8 @@ class AxisMetrics:
     rate_violations: int
     state_violations: int
     state_peak: Optional[float]
+    reversals: int
+    hold_excursion: Optional[float]
 
     def to_dict(self) -> Dict[str, Any]:
         """Plain JSON-serialisable dict (None for metrics that do not apply)."""
@@ -262,7 +306,10 @@ def axis_metrics(axis: str, time: np.ndarray, output: np.ndarray, setpoint: np.n
             | (command > limits.input_max + VIOLATION_TOLERANCE))),
         rate_violations=int(np.count_nonzero(
             rate > limits.input_rate_max + VIOLATION_TOLERANCE)),
-        state_violations=state_violations, state_peak=state_peak)
+        state_violations=state_violations, state_peak=state_peak,
+        reversals=reversals(command, REVERSAL_DEAD_BAND * limits.input_rate_max),
+        hold_excursion=(hold_excursion(setpoint, error, HOLD_BAND)
+                        if np.all(np.isfinite(setpoint)) else None))
 
 
 #: Units of each axis' output and input, for tables.
@@ -337,6 +384,8 @@ _TABLE_COLUMNS = (
     ('violations u/du/x', lambda m: (f'{m.input_violations}/{m.rate_violations}/'
                                      f'{m.state_violations}')),
     ('peak |x|', lambda m: _cell(m.state_peak)),
+    ('reversals', lambda m: str(m.reversals)),
+    ('hold exc', lambda m: _cell(m.hold_excursion)),
 )
 
 
@@ -384,13 +433,15 @@ def run_report(trajectory: Trajectory, metrics: Mapping[str, AxisMetrics]) -> Di
     Summarise a run for JSON: scenario, plant, timing, controller status, metrics.
 
     ``controller`` counts per axis the control instants solved with active
-    constraints and with the fallback law, and the largest solve time (s).
+    constraints, with the fallback law and with the set point reported
+    unreachable (input pinned at a limit), and the largest solve time (s).
     """
     controller = {
         axis: {'constrained': int(np.count_nonzero(
                    trajectory.status[:, j] == StepStatus.CONSTRAINED.value)),
                'fallback': int(np.count_nonzero(
                    trajectory.status[:, j] == StepStatus.FALLBACK.value)),
+               'unreachable': int(np.count_nonzero(trajectory.unreachable[:, j])),
                'max_solve_time': float(np.max(trajectory.solve_time[:, j]))}
         for j, axis in enumerate(AXES)}
     scenario = trajectory.scenario

@@ -57,7 +57,9 @@ class Trajectory:
     held over [t_k, t_k + Ts) (thrust N, rudder rad, stern plane rad), and
     per axis in :data:`~auv_mpc_ros.core.autopilot.AXES` order ``status``
     (StepStatus value), ``solve_time`` (s), ``active_constraints`` and
-    ``slack`` (state-constraint softening).  ``final_state`` is the true
+    ``slack`` (state-constraint softening), and ``unreachable`` (the set point
+    reported unreachable, the input pinned at a limit; all False if not logged).
+    ``final_state`` is the true
     state at t_n = n Ts, after the last command.
     """
 
@@ -76,10 +78,16 @@ class Trajectory:
     slack: np.ndarray
     final_state: np.ndarray
     wall_time: float = field(default=0.0)
+    unreachable: Optional[np.ndarray] = None
 
     #: Names of the per-instant arrays, in the order :meth:`same_as` compares them.
     ARRAYS = ('time', 'state', 'measured', 'setpoints', 'commands', 'status',
               'active_constraints', 'slack', 'final_state')
+
+    def __post_init__(self):
+        if self.unreachable is None:  # a log without the flags (e.g. from diagnostics)
+            object.__setattr__(self, 'unreachable',
+                               np.zeros(self.status.shape, dtype=bool))
 
     @property
     def n_steps(self) -> int:
@@ -199,6 +207,7 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     solve_log = np.empty((n, n_axes))
     active_log = np.empty((n, n_axes), dtype=np.int32)
     slack_log = np.empty((n, n_axes))
+    unreachable_log = np.empty((n, n_axes), dtype=bool)
     report_every = max(1, n // PROGRESS_REPORTS)
 
     start = wall_clock.perf_counter()
@@ -218,6 +227,7 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
             solve_log[k, j] = result.solve_time
             active_log[k, j] = result.active_constraints
             slack_log[k, j] = result.slack
+            unreachable_log[k, j] = result.unreachable
         state = plant.step(commands, period)
         if progress is not None and ((k + 1) % report_every == 0 or k + 1 == n):
             progress(k + 1, n)
@@ -227,7 +237,7 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
         time=times, state=state_log, measured=measured_log, setpoints=setpoints,
         commands=command_log, status=status_log, solve_time=solve_log,
         active_constraints=active_log, slack=slack_log, final_state=state.to_array(),
-        wall_time=wall_time)
+        wall_time=wall_time, unreachable=unreachable_log)
 
 
 def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optional[str] = None,

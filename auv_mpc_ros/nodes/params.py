@@ -148,6 +148,10 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                  "(the state's unit)", 0.0, 1e3),
     'estimator.disturbance_std': _ro(float, 'estimator input-disturbance std per sample '
                                      '(input unit)', 0.0, 1e3),
+    'estimator.current_std': _ro(float, 'estimator current-state std per sample (m/s); '
+                                 '0 = no current state', 0.0, 10.0),
+    'model.vehicle': _ro(str, 'vehicle file whose linearisation is the remus100 model '
+                         '(set by the launcher from plant_simulator.vehicle)'),
 }
 #: Specs of parameter families: every name that starts with the key.
 _FAMILY_SPECS: Dict[str, ParamSpec] = {
