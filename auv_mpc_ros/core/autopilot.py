@@ -317,7 +317,8 @@ def _estimator_from_params(axis: str, params: Mapping,
         # speed) acting where the thrust acts, not a bias of the measured thrust.
         effect = np.array(model.A[:, -1])
         effect[-1] = 0.0
-        current['disturbance_input'] = zoh(model.A, effect, controller.settings.sample_time)[1][:, 0]
+        current['disturbance_input'] = zoh(model.A, effect,
+                                           controller.settings.sample_time)[1][:, 0]
     try:
         return DisturbanceKalmanFilter(
             model.discretise(controller.settings.sample_time),

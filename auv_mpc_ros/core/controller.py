@@ -52,6 +52,8 @@ _DAQP_OPTIMAL = 1
 _IMPLAUSIBLE = 1e100
 #: Control periods at an input limit without progress before a set point is called unreachable.
 UNREACHABLE_PERIODS = 25
+#: Fraction of the input range within which the input sits at a limit.
+_LIMIT_TOLERANCE = 1e-9
 #: Relative shrink of |output error| over those periods that still counts as progress.
 _PROGRESS = 0.01
 
@@ -358,11 +360,14 @@ class Controller:
                     delta_u = self.design.L0 @ eta
                     message = 'QP with state limits failed: input limits only this step'
         delta_u = min(max(float(delta_u), -limits.rate), limits.rate)
-        wanted = u_prev + delta_u
-        u = min(max(wanted, limits.lower), limits.upper)
+        u = min(max(u_prev + delta_u, limits.lower), limits.upper)
         self._previous_state = state
         self._previous_input = u
-        unreachable = self._track_saturation(wanted, u, abs(float(context[n - 1])))
+        # Pinned: at a limit while the unconstrained law asks for more beyond it.
+        at = _LIMIT_TOLERANCE * (limits.upper - limits.lower)
+        pinned = ((u >= limits.upper - at and moves[0] > 0.0)
+                  or (u <= limits.lower + at and moves[0] < 0.0))
+        unreachable = self._track_saturation(pinned, abs(float(context[n - 1])))
         if unreachable and not message:
             message = (f'set point {setpoint:.3g} {self.model.state_units[self.output_index]} '
                        f'not reachable: {self.model.input_name} at its {u:.1f} '
@@ -370,10 +375,10 @@ class Controller:
         return StepResult(u, status, active, time.perf_counter() - start, slack, message,
                           unreachable)
 
-    def _track_saturation(self, wanted: float, applied: float, error: float) -> bool:
+    def _track_saturation(self, pinned: bool, error: float) -> bool:
         """Tell whether the input has been pinned at a limit without progress long enough."""
         history = self._saturated_errors
-        if wanted == applied:
+        if not pinned:
             history.clear()
             return False
         history.append(error)

@@ -149,7 +149,7 @@ def reversals(command: np.ndarray, dead_band: float) -> int:
 
 def hold_excursion(setpoint: np.ndarray, error: np.ndarray, band: float) -> float:
     """
-    Largest |error| after the output first comes within the band in each constant set-point segment.
+    Largest |error| once the output is within the band, per constant set-point segment.
 
     :param setpoint: set point per sample; a segment is a run of equal values.
     :param error: set point minus output per sample (wrapped for angles).

@@ -226,6 +226,9 @@ class ControllerNode(Node):
             self.get_logger().warn(f'MPC fallback ({self.fallbacks} so far): {result.message}',
                                    throttle_duration_sec=_WARN_PERIOD)
         level = _LEVELS[result.status]
+        if result.unreachable:  # the core's 'set point ... not reachable: ... at its limit'
+            level = max(level, DiagnosticStatus.WARN)
+            self.get_logger().warn(result.message, throttle_duration_sec=_WARN_PERIOD)
         messages = [result.message or result.status.name.lower()]
         for problem in (self._setpoint_problem, self._state_problem):
             if problem:

@@ -1,0 +1,107 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Autopilot quality (issue 8): fin reversals, currents, the speed loop, unreachable set points."""
+
+import math
+
+from auv_mpc_ros.core.autopilot import controller_from_params, match_plant, node_name
+from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.metrics import hold_excursion, params_limits, reversals, \
+    trajectory_metrics
+from auv_mpc_ros.core.simulation import run_scenario
+import numpy as np
+
+CROSS_CURRENT = {'current.speed': 0.3, 'current.direction': math.pi / 2}
+
+
+def flown(scenario, plant_params=None, duration=None):
+    params = load_params()
+    params['plant_simulator'].update(plant_params or {})
+    trajectory = run_scenario(scenario, params=params, duration=duration)
+    return trajectory, trajectory_metrics(trajectory, params_limits(params))
+
+
+def test_reversals_count_sign_changes_of_the_moves_above_the_dead_band():
+    assert reversals([0.0, 1.0, 0.0, 1.0], 0.1) == 2
+    assert reversals([0.0, 1.0, 1.05, 2.0], 0.1) == 0  # a small move is no reversal
+    assert reversals([0.0, 1.0, 0.95, 2.0], 0.1) == 0
+    assert reversals([0.0, 0.0, 0.0], 0.1) == 0
+
+
+def test_hold_excursion_starts_once_the_output_is_on_target():
+    setpoint = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0])
+    error = np.array([0.0, 0.3, 0.0, 1.0, 0.5, 0.0, -0.2])
+    # 0.3 while holding 0, then after the step the swing once on target: 0.2.
+    assert hold_excursion(setpoint, error, 0.01) == 0.3
+    assert hold_excursion(setpoint[3:], error[3:], 0.01) == 0.2
+
+
+def test_metrics_report_fin_reversals_and_the_hold_excursion():
+    trajectory, metrics = flown('paper-heading-step', duration=30.0)
+    steering = metrics['steering']
+    assert steering.reversals == reversals(trajectory.command('steering'), 0.001)
+    assert steering.hold_excursion is not None
+    assert 'reversals' in steering.to_dict() and 'hold_excursion' in steering.to_dict()
+
+
+def test_a_start_in_a_cross_current_gives_no_rudder_kick_nor_heading_swing():
+    # Before the current state the filter took the 0.3 m/s over-ground sway for
+    # sideslip: full rudder within 1 s and a 12 deg heading swing.
+    trajectory, metrics = flown('paper-depth', CROSS_CURRENT, duration=60.0)
+    assert np.abs(trajectory.command('steering')).max() < math.radians(2.0)
+    assert metrics['steering'].hold_excursion <= math.radians(2.0)
+
+
+def test_heading_is_held_offset_free_in_a_cross_current():
+    trajectory, _ = flown('paper-heading-step', CROSS_CURRENT)
+    assert abs(trajectory.output('steering')[-1] - 1.0) < 1e-3
+
+
+def test_the_speed_model_knows_the_propeller_lag_and_drag_of_the_vehicle():
+    matched = match_plant(load_params(), 'remus100')[node_name('speed')]
+    assert matched['model.actuator_time_constant'] == 0.5  # remus100's thrust lag
+    assert math.isclose(matched['model.damping'], 2 * 1.62 * 1.54, rel_tol=1e-9)
+    params = load_params()
+    params['plant_simulator']['vehicle'] = 'remus100-nomunk'
+    nomunk = match_plant(params, 'remus100')[node_name('speed')]
+    assert nomunk['model.actuator_time_constant'] == 1.0  # the shaft-speed lag
+    assert nomunk['model.damping'] > 3.0 * matched['model.damping']  # 6.11 u^2 N drag
+
+
+def test_speed_step_is_offset_free_with_little_overshoot():
+    _, metrics = flown('paper-speed')
+    speed = metrics['speed']
+    assert abs(speed.steady_state_error) < 1e-3
+    assert speed.overshoot_percent <= 3.0
+
+
+def test_an_unreachable_speed_set_point_is_reported():
+    params = dict(match_plant(load_params(), 'linear')[node_name('speed')],
+                  **{'limits.input_max': 3.0})
+    controller = controller_from_params('speed', params)
+    model = controller.model.discretise(controller.settings.sample_time)
+    x, results = np.zeros(model.n_states), []
+    for _ in range(300):
+        result = controller.step(x, 1.54)
+        results.append(result)
+        x = model.A @ x + model.B[:, 0] * result.input
+    assert not results[10].unreachable  # saturated, but still gaining speed
+    assert results[-1].unreachable
+    assert results[-1].message == 'set point 1.54 m/s not reachable: thrust at its 3.0 N limit'
+
+
+def test_a_reachable_set_point_is_never_reported_unreachable():
+    trajectory, _ = flown('survey')
+    assert not trajectory.unreachable.any()
