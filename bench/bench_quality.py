@@ -1,0 +1,100 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Autopilot quality on remus100 and its variants (issue 8): one table.
+
+The survey and the 100 m dive on remus100, hydrodynamic_scale 0.8 and 1.2, the
+"other REMUS-100" (vehicle remus100-nomunk) and that vehicle in a 0.3 m/s current
+at 90 deg to the track.  Columns: depth settling (2 %, s), depth overshoot (m),
+max |pitch| (deg), stern-plane and rudder reversals (sign changes of Delta u
+above 1 % of the rate limit), QP fallbacks (depth), heading excursion while
+holding (deg), speed overshoot (%).  Run: python3 bench/bench_quality.py
+"""
+
+import math
+
+from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
+from auv_mpc_ros.core.simulation import run_scenario
+import numpy as np
+
+CURRENT = {'current.speed': 0.3, 'current.direction': math.pi / 2}
+VARIANTS = {
+    'remus100': {},
+    'remus100 current': CURRENT,
+    'scale 0.8': {'hydrodynamic_scale': 0.8},
+    'scale 1.2': {'hydrodynamic_scale': 1.2},
+    'nomunk': {'vehicle': 'remus100-nomunk'},
+    'nomunk current': dict(CURRENT, vehicle='remus100-nomunk'),
+}
+SCENARIOS = ('paper-depth', 'survey')
+
+
+def _reversals(command, dead_band):
+    moves = np.diff(command)
+    signs = np.sign(moves[np.abs(moves) > dead_band])
+    return int(np.count_nonzero(signs[1:] != signs[:-1]))
+
+
+def _heading_excursion(trajectory):
+    error = np.angle(np.exp(1j * (trajectory.setpoint('steering')
+                                  - trajectory.output('steering'))))
+    setpoint = trajectory.setpoint('steering')
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(setpoint)) + 1, [setpoint.size]])
+    worst = 0.0
+    for begin, end in zip(starts[:-1], starts[1:]):
+        inside = np.flatnonzero(np.abs(error[begin:end]) <= 0.02 * max(
+            1.0, abs(setpoint[begin] - setpoint[begin - 1]) if begin else 1.0))
+        if inside.size:
+            worst = max(worst, float(np.abs(error[begin + inside[0]:end]).max()))
+    return math.degrees(worst)
+
+
+def row(scenario, plant_params):
+    """Fly one scenario on one variant; return the table cells."""
+    params = load_params()
+    params['plant_simulator'].update(plant_params)
+    try:
+        trajectory = run_scenario(scenario, params=params)
+    except (ValueError, KeyError, RuntimeError) as error:
+        return [f'failed: {error}'[:60]]
+    metrics = trajectory_metrics(trajectory, params_limits(params))
+    depth, speed = metrics['depth'], metrics['speed']
+    fin_rate = params['depth_controller']['limits.input_rate_max']
+    return [
+        '-' if depth.settling_time is None else f'{depth.settling_time:.1f}',
+        f'{depth.overshoot:.2f}' if depth.overshoot is not None else '-',
+        f'{math.degrees(np.abs(trajectory.field("pitch")).max()):.2f}',
+        str(_reversals(trajectory.command('depth'), 0.01 * fin_rate)),
+        str(_reversals(trajectory.command('steering'), 0.01 * fin_rate)),
+        str(int(np.count_nonzero(trajectory.status[:, 2] == 2))),
+        f'{_heading_excursion(trajectory):.2f}',
+        '-' if speed.overshoot_percent is None else f'{speed.overshoot_percent:.1f}',
+    ]
+
+
+def main():
+    """Print the quality table."""
+    header = ['scenario', 'variant', 'settle s', 'over m', 'max|pitch|', 'rev sp',
+              'rev rud', 'fallback', 'hdg exc', 'speed os%']
+    rows = [header] + [[scenario, name] + row(scenario, plant)
+                       for scenario in SCENARIOS for name, plant in VARIANTS.items()]
+    widths = [max(len(r[i]) if i < len(r) else 0 for r in rows) for i in range(len(header))]
+    for r in rows:
+        print('  '.join(cell.rjust(w) for cell, w in zip(r, widths)))
+
+
+if __name__ == '__main__':
+    main()
