@@ -19,14 +19,15 @@ The survey and the 100 m dive on remus100, hydrodynamic_scale 0.8 and 1.2, the
 "other REMUS-100" (vehicle remus100-nomunk) and that vehicle in a 0.3 m/s current
 at 90 deg to the track.  Columns: depth settling (2 %, s), depth overshoot (m),
 max |pitch| (deg), stern-plane and rudder reversals (sign changes of Delta u
-above 1 % of the rate limit), QP fallbacks (depth), heading excursion while
+swinging back more than 1 % of the fin range), QP fallbacks (depth), heading excursion while
 holding (deg), speed overshoot (%).  Run: python3 bench/bench_quality.py
 """
 
 import math
 
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
+from auv_mpc_ros.core.metrics import params_limits, REVERSAL_DEAD_BAND, reversals, \
+    trajectory_metrics
 from auv_mpc_ros.core.simulation import run_scenario
 import numpy as np
 
@@ -40,12 +41,6 @@ VARIANTS = {
     'nomunk current': dict(CURRENT, vehicle='remus100-nomunk'),
 }
 SCENARIOS = ('paper-depth', 'survey')
-
-
-def _reversals(command, dead_band):
-    moves = np.diff(command)
-    signs = np.sign(moves[np.abs(moves) > dead_band])
-    return int(np.count_nonzero(signs[1:] != signs[:-1]))
 
 
 def _heading_excursion(trajectory):
@@ -72,13 +67,13 @@ def row(scenario, plant_params):
         return [f'failed: {error}'[:60]]
     metrics = trajectory_metrics(trajectory, params_limits(params))
     depth, speed = metrics['depth'], metrics['speed']
-    fin_rate = params['depth_controller']['limits.input_rate_max']
+    band = REVERSAL_DEAD_BAND * 2.0 * params['depth_controller']['limits.input_max']
     return [
         '-' if depth.settling_time is None else f'{depth.settling_time:.1f}',
         f'{depth.overshoot:.2f}' if depth.overshoot is not None else '-',
         f'{math.degrees(np.abs(trajectory.field("pitch")).max()):.2f}',
-        str(_reversals(trajectory.command('depth'), 0.01 * fin_rate)),
-        str(_reversals(trajectory.command('steering'), 0.01 * fin_rate)),
+        str(reversals(trajectory.command('depth'), band)),
+        str(reversals(trajectory.command('steering'), band)),
         str(int(np.count_nonzero(trajectory.status[:, 2] == 2))),
         f'{_heading_excursion(trajectory):.2f}',
         '-' if speed.overshoot_percent is None else f'{speed.overshoot_percent:.1f}',

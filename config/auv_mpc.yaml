@@ -51,7 +51,11 @@
       mass: 31.41                # kg, m - X_u' (REMUS 100)
       damping: 4.99              # kg/s, tangent of the quadratic drag at 1.54 m/s
       thrust_deduction: 0.1
-      actuator_time_constant: 0.0  # s, thrust lag in the MPC model (0.0: none)
+      actuator_time_constant: 0.0  # s, thrust lag in the MPC model (0.0: none); the
+                                 # launcher and auv_mpc_sim set mass, damping, the lag and a
+                                 # drag coefficient (drag C u|u|) from the vehicle file
+      schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: designs by surge speed
+                                 # (with a drag coefficient: the drag tangent 2 C u there)
     estimator:                   # steady-state Kalman filter of the measured state, with an
                                  # input-disturbance state (on: remus100; the linear plant
                                  # is flown without, as in the paper)
@@ -67,6 +71,9 @@
       prediction_horizon: 50     # Np (Table II)
       output_weight: 1.0         # Q = w C^T C on the augmented state
       input_rate_weight: 0.01    # R_L on the Laguerre coefficients (sum of Delta u^2)
+      error_max: 0.1             # m/s: set-point governor, the speed error the MPC acts on
+                                 # (a speed step is flown as a ramp: the thrust does not
+                                 # hit 0 N, where a shaft-speed lag recovers slowly)
     continuous:
       laguerre_pole: 1.0         # 1/s, continuous Laguerre pole p (design report)
       prediction_time: 10.0      # s, Tp (= 50 x 0.2 s)
@@ -110,6 +117,11 @@
       prediction_horizon: 50
       output_weight: 1.0
       input_rate_weight: 1.0
+      error_max: 0.4             # rad (23 deg): set-point governor, the heading error the MPC
+                                 # acts on (a 90 deg turn is flown with the set point 23 deg
+                                 # ahead instead of a bang-bang rudder)
+      increment_weight:          # ride quality, relative to 1 rad^2 of heading error
+        psi: 30.0                  # (r Ts)^2: yaw rate (no turn overshoot)
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
@@ -133,7 +145,8 @@
                                  # input-disturbance state (on: remus100; the linear plant
                                  # is flown without, as in the paper)
       enabled: true
-      process_std: 0.001         # per state and sample, in the state's unit
+      process_std: 0.0005        # per state and sample, in the state's unit (lower than
+                                 # steering: the pitch-rate cost's gains see sensor noise)
       disturbance_std: 0.01      # input unit per sample (random-walk input disturbance)
       measurement_std:           # sensor noise of each model state
         w: 0.01                    # m/s
@@ -151,6 +164,13 @@
       output_weight: 1.0
       input_rate_weight: 20.0    # heavier than steering: damps the post-dive pitch ringing
                                  # on remus100 (fin lag, nonlinear lift), same settling
+      error_max: 4.0             # m: set-point governor, the depth error the MPC acts on
+                                 # (a 100 m step is flown with the set point 4 m ahead:
+                                 # enough to hold the pitch limit, not a minimum-time QP)
+      increment_weight:          # ride quality, on squared increments per sample relative
+                                 # to 1 m^2 of depth error (see docs/control.md)
+        theta: 30000.0             # (q Ts)^2: pitch rate
+        q: 10000.0                 # (Delta q)^2: pitch acceleration
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
@@ -161,6 +181,8 @@
       input_max: 0.237           # rad
       input_rate_max: 0.1        # rad per control period
       pitch_max: 0.349           # rad (20 deg), enforced over the prediction horizon
+      attitude_first_sample: 2   # first prediction sample of the pitch limit (sample 1 is
+                                 # fixed by the present pitch rate: no fin can change it)
       depth_min: 0.0             # m, the surface
       depth_min_penalty: 10000.0 # slack weight: lets the ~1 cm inverse response of a dive
                                  # from the surface (RHP zero at +3.42) violate depth_min

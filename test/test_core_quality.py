@@ -14,6 +14,7 @@
 
 """Autopilot quality (issue 8): fin reversals, currents, the speed loop, unreachable set points."""
 
+from functools import lru_cache
 import math
 
 from auv_mpc_ros.core.autopilot import controller_from_params, match_plant, node_name
@@ -22,15 +23,70 @@ from auv_mpc_ros.core.metrics import hold_excursion, params_limits, reversals, \
     trajectory_metrics
 from auv_mpc_ros.core.simulation import run_scenario
 import numpy as np
+import pytest
 
 CROSS_CURRENT = {'current.speed': 0.3, 'current.direction': math.pi / 2}
+NOMUNK = {'vehicle': 'remus100-nomunk'}
+#: The test vehicles of issue 8: remus100, its scaled hydrodynamics, the "other REMUS-100".
+VARIANTS = {'remus100': {}, 'scale 0.8': {'hydrodynamic_scale': 0.8},
+            'scale 1.2': {'hydrodynamic_scale': 1.2}, 'nomunk': NOMUNK,
+            'nomunk in a cross current': dict(NOMUNK, **CROSS_CURRENT)}
+#: Swing below which a fin's turning point is no reversal (1 % of the +/-0.237 rad range).
+FIN_DEAD_BAND = 0.01 * 2 * 0.237
 
 
 def flown(scenario, plant_params=None, duration=None):
+    return _flown(scenario, tuple(sorted((plant_params or {}).items())), duration)
+
+
+@lru_cache(maxsize=None)
+def _flown(scenario, plant_items, duration):
     params = load_params()
-    params['plant_simulator'].update(plant_params or {})
+    params['plant_simulator'].update(dict(plant_items))
     trajectory = run_scenario(scenario, params=params, duration=duration)
     return trajectory, trajectory_metrics(trajectory, params_limits(params))
+
+
+def dive_and_level_off_reversals(trajectory):
+    """Stern-plane reversals in the pitch-over and around the level-off of a depth step."""
+    time, command = trajectory.time, trajectory.command('depth')
+    error = np.abs(trajectory.setpoint('depth') - trajectory.output('depth'))
+    step = abs(trajectory.setpoint('depth')[-1] - trajectory.output('depth')[0])
+    near = np.flatnonzero(error < max(2.0, 0.1 * step))
+    level_off = time[near[0]] if near.size else time[-1]
+    dive = command[time < min(30.0, level_off)]
+    return (reversals(dive, FIN_DEAD_BAND),
+            reversals(command[(time >= level_off - 5.0) & (time < level_off + 40.0)],
+                      FIN_DEAD_BAND))
+
+
+@pytest.mark.parametrize('variant', VARIANTS)
+@pytest.mark.parametrize('scenario', ['paper-depth', 'survey'])
+def test_at_most_two_stern_plane_reversals_per_dive_and_per_level_off(scenario, variant):
+    # Before: 13 at the pitch-over and 20 at the level-off of the 100 m dive (0.27 deg band).
+    trajectory, _ = flown(scenario, VARIANTS[variant])
+    dive, level_off = dive_and_level_off_reversals(trajectory)
+    assert dive <= 2 and level_off <= 2
+
+
+@pytest.mark.parametrize('variant', VARIANTS)
+@pytest.mark.parametrize('scenario', ['paper-depth', 'survey'])
+def test_the_pitch_limit_is_held_on_the_nonlinear_vehicle(scenario, variant):
+    # Before: 20.35 deg on the 100 m dive, 21.3 deg in the survey in a cross current.
+    trajectory, metrics = flown(scenario, VARIANTS[variant])
+    assert np.abs(trajectory.field('pitch')).max() <= math.radians(20.1)
+    assert np.all(trajectory.status != 2)  # no QP fallback
+
+
+def test_the_pitch_limit_holds_in_a_cross_current():
+    trajectory, _ = flown('survey', CROSS_CURRENT)
+    assert np.abs(trajectory.field('pitch')).max() <= math.radians(20.1)
+
+
+def test_the_100_m_dive_settles_no_slower():
+    _, metrics = flown('paper-depth')
+    assert metrics['depth'].settling_time <= 200.0
+    assert metrics['depth'].overshoot <= 0.5
 
 
 def test_reversals_count_sign_changes_of_the_moves_above_the_dead_band():
@@ -51,7 +107,7 @@ def test_hold_excursion_starts_once_the_output_is_on_target():
 def test_metrics_report_fin_reversals_and_the_hold_excursion():
     trajectory, metrics = flown('paper-heading-step', duration=30.0)
     steering = metrics['steering']
-    assert steering.reversals == reversals(trajectory.command('steering'), 0.001)
+    assert steering.reversals == reversals(trajectory.command('steering'), 0.01 * 2 * 0.237)
     assert steering.hold_excursion is not None
     assert 'reversals' in steering.to_dict() and 'hold_excursion' in steering.to_dict()
 
@@ -80,8 +136,10 @@ def test_the_speed_model_knows_the_propeller_lag_and_drag_of_the_vehicle():
     assert nomunk['model.damping'] > 3.0 * matched['model.damping']  # 6.11 u^2 N drag
 
 
-def test_speed_step_is_offset_free_with_little_overshoot():
-    _, metrics = flown('paper-speed')
+@pytest.mark.parametrize('variant', VARIANTS)
+def test_speed_step_is_offset_free_with_little_overshoot(variant):
+    # Before: 11 % on the other REMUS-100 (6.11 u^2 N drag, 1 s propeller lag).
+    _, metrics = flown('paper-speed', VARIANTS[variant])
     speed = metrics['speed']
     assert abs(speed.steady_state_error) < 1e-3
     assert speed.overshoot_percent <= 3.0

@@ -64,8 +64,17 @@ def _remus100_models(speed: float, vehicle: str) -> Dict[str, LinearModel]:
 
 
 def _speed_model(params: Mapping, speed: float) -> LinearModel:
+    """
+    Surge model at ``speed``: with ``model.drag_coefficient`` C (drag C u|u|), R = 2 C u.
+
+    The drag tangent at the flown speed: a fixed tangent (``model.damping``, at
+    1.54 m/s) makes the model 1.5x too damped at 1 m/s on a draggy hull, which
+    costs overshoot on a speed step.
+    """
+    drag = params.get('model.drag_coefficient')
+    damping = params['model.damping'] if drag is None else 2.0 * drag * speed
     # Position is unobservable from u (zero gain): the controller uses the [u] part.
-    return speed_model(params['model.mass'], params['model.damping'],
+    return speed_model(params['model.mass'], damping,
                        params['model.thrust_deduction']).select(['u'])
 
 
@@ -92,8 +101,9 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
     """
     Copy of the params with the steering and depth MPC models made those of ``plant``.
 
-    The paper's matrices with instantaneous fins and no state filter fly the
-    ``linear`` plant (which is exactly that); ``remus100`` is flown with its
+    The paper's matrices with instantaneous fins, no state filter and the paper's
+    bare MPC (no set-point governor, ride-quality weights or delayed pitch limit)
+    fly the ``linear`` plant (which is exactly that); ``remus100`` is flown with its
     numerical linearisation and the fin lag of ``plant_simulator``
     (the vehicle's ``fin_time_constant``; input limits: see
     :func:`~auv_mpc_ros.core.plants.follow_vehicle_limits`): the
@@ -113,7 +123,12 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
         matched[node_name(axis)]['model.vehicle'] = vehicle
     if plant == 'linear':  # the paper's noise-free plant, flown by the paper's bare MPC
         for axis in AXES:
-            matched[node_name(axis)]['estimator.enabled'] = False
+            bare = matched[node_name(axis)]
+            bare['estimator.enabled'] = False
+            bare['mpc.error_max'] = math.inf  # no set-point governor, no ride-quality cost
+            bare['limits.attitude_first_sample'] = 1
+            for name in [name for name in bare if name.startswith(INCREMENT_WEIGHT)]:
+                del bare[name]
     else:
         matched[node_name('speed')].update(_speed_model_of(plant_vehicle(
             matched['plant_simulator']), limits.thrust_time_constant))
@@ -122,22 +137,26 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
 
 def _speed_model_of(vehicle, thrust_time_constant: float) -> Dict[str, float]:
     """
-    Speed-model parameters of a 6-DOF vehicle: its surge mass, drag tangent, propeller lag.
+    Speed-model parameters of a 6-DOF vehicle: its surge mass, drag, propeller lag.
 
-    The damping is the tangent of the surge drag at the nominal speed, and the
+    The drag coefficient gives the speed model its tangent at each scheduled
+    speed (``model.damping`` is the one at the nominal speed), and the
     lag that of the thrust: the shaft-speed lag of an rpm-driven propeller
     (thrust ~ n^2 has the same small-signal time constant), else the thrust lag.
     """
     p = vehicle.parameters
     lag = p.rpm_time_constant if p.propulsion == 'rpm' else thrust_time_constant
     return {'model.mass': p.mass - p.X_udot,
+            'model.drag_coefficient': -p.surge_drag_coefficient(),
             'model.damping': -2.0 * p.surge_drag_coefficient() * NOMINAL_SPEED,
             'model.thrust_deduction': p.thrust_deduction,
             'model.actuator_time_constant': lag}
 
 
 def _depth_limits(params: Mapping) -> Tuple[StateLimit, ...]:
-    return (StateLimit('theta', -params['limits.pitch_max'], params['limits.pitch_max']),
+    first = params.get('limits.attitude_first_sample', 1)
+    return (StateLimit('theta', -params['limits.pitch_max'], params['limits.pitch_max'],
+                       first_sample=first),
             StateLimit('z', lower=params['limits.depth_min'],
                        penalty=params['limits.depth_min_penalty']))
 
@@ -149,13 +168,18 @@ class AxisSpec:
     build_model: Callable[[Mapping, float], LinearModel]
     build_state_limits: Callable[[Mapping], Tuple[StateLimit, ...]]
     wrap_output: bool
-    schedulable: bool
+    schedulable: Callable[[Mapping], bool]
+
+
+def _fin_schedulable(params: Mapping) -> bool:
+    return params.get('model.source') == 'remus100'
 
 
 AXIS_SPECS = {
-    'speed': AxisSpec(_speed_model, lambda params: (), False, False),
-    'steering': AxisSpec(_fin_model('steering'), lambda params: (), True, True),
-    'depth': AxisSpec(_fin_model('depth'), _depth_limits, False, True),
+    'speed': AxisSpec(_speed_model, lambda params: (), False,
+                      lambda params: 'model.drag_coefficient' in params),
+    'steering': AxisSpec(_fin_model('steering'), lambda params: (), True, _fin_schedulable),
+    'depth': AxisSpec(_fin_model('depth'), _depth_limits, False, _fin_schedulable),
 }
 
 
@@ -222,6 +246,10 @@ class AxisController:
             self.estimator.reset()
 
 
+#: Params prefix of the weights on squared state increments (``mpc.increment_weight.theta``).
+INCREMENT_WEIGHT = 'mpc.increment_weight.'
+
+
 def _require(params: Mapping, names) -> None:
     missing = [name for name in names if name not in params]
     if missing:
@@ -247,8 +275,13 @@ def controller_from_params(axis: str, params: Mapping,
     limit_names = {'lower': 'limits.input_min', 'upper': 'limits.input_max',
                    'rate': 'limits.input_rate_max'}
     _require(params, list(settings_names.values()) + list(limit_names.values()))
+    optional = {'error_max': params.get('mpc.error_max', math.inf),
+                'increment_weights': tuple(
+                    (name[len(INCREMENT_WEIGHT):], weight) for name, weight in sorted(
+                        params.items()) if name.startswith(INCREMENT_WEIGHT))}
     try:
-        settings = MpcSettings(**{key: params[name] for key, name in settings_names.items()})
+        settings = MpcSettings(**{key: params[name] for key, name in settings_names.items()},
+                               **optional)
     except (ValueError, TypeError) as error:
         raise ValueError(f'{node_name(axis)} mpc/control_period parameters: {error}') from None
     try:
@@ -274,8 +307,9 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
     """
     Build the :class:`AxisController` of ``axis`` from its flat params-file section.
 
-    Steering and depth on the remus100 model are scheduled on the surge speeds of
-    ``model.schedule_speeds`` (m/s) when given; the paper's model has one speed.
+    Steering and depth on the remus100 model, and speed with a drag coefficient, are
+    scheduled on the surge speeds of ``model.schedule_speeds`` (m/s) when given; the
+    paper's models have one speed.
     """
     controller = controller_from_params(axis, params)
     setpoint_range = (params.get('setpoint.min', -math.inf), params.get('setpoint.max', math.inf))
@@ -283,7 +317,7 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
         raise ValueError(f'{node_name(axis)}: need setpoint.min < setpoint.max, got '
                          f'{setpoint_range}')
     speeds = params.get('model.schedule_speeds', ())
-    if not (AXIS_SPECS[axis].schedulable and params.get('model.source') == 'remus100'):
+    if not AXIS_SPECS[axis].schedulable(params):
         speeds = ()
     if not all(isinstance(s, (int, float)) and 0.3 <= s <= 3.0 for s in speeds):
         raise ValueError(f'{node_name(axis)}: model.schedule_speeds must be surge speeds in '

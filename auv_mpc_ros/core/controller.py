@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import enum
 import math
 import time
-from typing import Optional, Sequence
+from typing import Optional, Sequence, Tuple
 
 import daqp
 import numpy as np
@@ -69,6 +69,16 @@ class MpcSettings:
     :param prediction_horizon: Np (samples).
     :param output_weight: weight on the squared output error (Q = w C^T C).
     :param input_rate_weight: weight on the Laguerre coefficients (sum of Delta u^2).
+    :param increment_weights: (state name, weight) pairs: weights on the squared
+        per-sample increments (Delta x)^2 of model states, relative to the output
+        weight, e.g. on Delta theta = q Ts (pitch rate) and Delta q (pitch
+        acceleration): a ride-quality cost that makes manoeuvres smooth.
+    :param error_max: largest output error the MPC acts on (output unit): a set-point
+        governor.  The MPC predicts with a constant set point; a step far beyond
+        what the constraints allow over the horizon makes the QP a minimum-time
+        problem whose solutions jump between vertices (fin chatter).  Given at most
+        ``error_max``, the vehicle flies a large step as a set point kept that far
+        ahead of it; near the set point nothing changes (offset-free as before).
     """
 
     sample_time: float = 0.2
@@ -77,6 +87,8 @@ class MpcSettings:
     prediction_horizon: int = 50
     output_weight: float = 1.0
     input_rate_weight: float = 1.0
+    increment_weights: Tuple[Tuple[str, float], ...] = ()
+    error_max: float = math.inf
 
     def __post_init__(self):
         if not self.sample_time > 0.0:
@@ -89,6 +101,10 @@ class MpcSettings:
             raise ValueError(
                 f'laguerre_terms ({self.laguerre_terms}) cannot exceed the prediction '
                 f'horizon ({self.prediction_horizon})')
+        if not self.error_max > 0.0:
+            raise ValueError(f'error_max must be positive, got {self.error_max}')
+        if not all(weight >= 0.0 for _, weight in self.increment_weights):
+            raise ValueError(f'increment weights must be >= 0, got {self.increment_weights}')
 
 
 @dataclass(frozen=True)
@@ -118,12 +134,17 @@ class StateLimit:
     bound holds whenever it can).  The default makes the bound practically hard;
     a small one lets the controller trade a brief violation for performance
     (e.g. the initial inverse response of depth, a right-half-plane zero).
+    ``first_sample`` is the first prediction sample the bound applies to: a state
+    the input reaches only through integrators and the actuator lag is fixed for
+    the first samples by the present state, and bounding it there only asks the
+    QP for a dead-beat correction (large alternating moves) it cannot make.
     """
 
     state: str
     lower: float = -math.inf
     upper: float = math.inf
     penalty: float = 1e8
+    first_sample: int = 1
 
     def __post_init__(self):
         if math.isnan(self.lower) or math.isnan(self.upper) or not self.lower < self.upper:
@@ -131,6 +152,9 @@ class StateLimit:
                              f'{self.lower}, {self.upper}')
         if not self.penalty > 0.0:
             raise ValueError(f'state limit penalty must be positive, got {self.penalty}')
+        if not (isinstance(self.first_sample, int) and self.first_sample >= 1):
+            raise ValueError(f'state limit first_sample must be an integer >= 1, got '
+                             f'{self.first_sample}')
 
 
 class StepStatus(enum.Enum):
@@ -195,8 +219,13 @@ class Controller:
         self.design: MpcDesign = design_discrete(
             model.discretise(settings.sample_time), settings.laguerre_pole,
             settings.laguerre_terms, settings.prediction_horizon,
-            R=settings.input_rate_weight / settings.output_weight)
+            R=settings.input_rate_weight / settings.output_weight,
+            Q=_state_weight(model, settings))
         self.output_index = int(np.flatnonzero(model.C[0])[0])
+        for limit in self.state_limits:
+            if limit.first_sample > settings.prediction_horizon:
+                raise ValueError(f'state limit on {limit.state!r} starts at sample '
+                                 f'{limit.first_sample}, beyond the prediction horizon')
         self._build_constraints()
         self.reset()
 
@@ -227,13 +256,15 @@ class Controller:
             for sign, bound in ((1.0, limit.upper), (-1.0, -limit.lower)):
                 if not math.isfinite(bound):
                     continue
-                row_context = np.zeros((Np, context))
-                row_context[:, :n] = -sign * free[:, s, :]
+                samples = slice(limit.first_sample - 1, Np)
+                count = Np - limit.first_sample + 1
+                row_context = np.zeros((count, context))
+                row_context[:, :n] = -sign * free[samples, s, :]
                 row_context[:, n + s] = -sign
-                rows.append(sign * forced[:, s, :])
-                rhs.append(np.full(Np, bound))
+                rows.append(sign * forced[samples, s, :])
+                rhs.append(np.full(count, bound))
                 contexts.append(row_context)
-                slack_of_row.append(np.full(Np, slack))
+                slack_of_row.append(np.full(count, slack))
         self._G = np.vstack(rows)
         self._h0 = np.concatenate(rhs)
         self._H = np.vstack(contexts)
@@ -305,7 +336,8 @@ class Controller:
         if self.wrap_output:
             x[self.output_index] = wrap_angle(x[self.output_index])
             error = wrap_angle(error)
-        x[n_m] = error
+        limit = self.settings.error_max
+        x[n_m] = min(max(error, -limit), limit)
         return x
 
     def step(self, state: Sequence[float], setpoint: float,
@@ -367,7 +399,9 @@ class Controller:
         at = _LIMIT_TOLERANCE * (limits.upper - limits.lower)
         pinned = ((u >= limits.upper - at and moves[0] > 0.0)
                   or (u <= limits.lower + at and moves[0] < 0.0))
-        unreachable = self._track_saturation(pinned, abs(float(context[n - 1])))
+        error = float(state[self.output_index] - setpoint)  # not clipped by error_max
+        unreachable = self._track_saturation(
+            pinned, abs(wrap_angle(error) if self.wrap_output else error))
         if unreachable and not message:
             message = (f'set point {setpoint:.3g} {self.model.state_units[self.output_index]} '
                        f'not reachable: {self.model.input_name} at its {u:.1f} '
@@ -409,6 +443,19 @@ class Controller:
             return None
         xi, active = solution
         return self._omega_factor_inverse @ xi, int(active.sum())
+
+
+def _state_weight(model: LinearModel, settings: MpcSettings) -> Optional[np.ndarray]:
+    """Return Q on [Delta x_m; y - r]: the output error plus the increment weights (or None)."""
+    if not settings.increment_weights:
+        return None
+    n = model.n_states
+    Q = np.zeros((n + 1, n + 1))
+    Q[n, n] = 1.0
+    for name, weight in settings.increment_weights:
+        index = model.state_index(name)
+        Q[index, index] = weight / settings.output_weight
+    return Q
 
 
 def _daqp(H, f, A, bupper, blower, sense):

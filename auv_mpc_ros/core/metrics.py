@@ -30,9 +30,9 @@ output at ``t_s``, ``r`` the final set point, ``D = r - y0``):
   errors wrapped into (-pi, pi]), plus RMS and max |error|;
 * control effort: total variation sum |u[k] - u[k-1]| of the commanded
   input (input units); peak input: max |u|;
-* reversals: sign changes of the command's moves Delta u = u[k] - u[k-1],
-  ignoring moves below :data:`REVERSAL_DEAD_BAND` of the rate limit (servo
-  reversals wear the actuator);
+* reversals: sign changes of the command's motion (Delta u = u[k] - u[k-1])
+  whose swing back from the last extreme exceeds :data:`REVERSAL_DEAD_BAND` of
+  the input range (servo reversals wear the actuator);
 * hold excursion: the largest |error| once the output has reached its set
   point (within :data:`HOLD_BAND` of the step, or from the start) in each
   segment of constant set point: what a current or a disturbance costs
@@ -64,7 +64,7 @@ VIOLATION_TOLERANCE = 1e-6
 #: Fraction of the step segment averaged for the steady-state error.
 STEADY_STATE_FRACTION = 0.1
 
-#: Moves below this fraction of the input rate limit do not count as reversals.
+#: Swings below this fraction of the input range (0.27 deg of fin, 0.11 N) are no reversals.
 REVERSAL_DEAD_BAND = 0.01
 
 #: Band within which the output has reached its set point, for the hold excursion:
@@ -141,10 +141,26 @@ def total_variation(signal: np.ndarray) -> float:
 
 
 def reversals(command: np.ndarray, dead_band: float) -> int:
-    """Count sign changes of the moves of ``command`` larger than ``dead_band`` (input units)."""
-    moves = np.diff(np.asarray(command, dtype=float))
-    signs = np.sign(moves[np.abs(moves) > dead_band])
-    return int(np.count_nonzero(signs[1:] != signs[:-1]))
+    """
+    Count the reversals of ``command``: turning points with a swing above ``dead_band``.
+
+    The command's direction of motion changes when it moves back from its last
+    extreme by more than ``dead_band`` (input units); jitter within the band is no
+    reversal (a servo's backlash hides it), however many samples it lasts.
+    """
+    values = np.asarray(command, dtype=float)
+    if values.size == 0:
+        return 0
+    count, direction, extreme = 0, 0.0, float(values[0])
+    for value in values[1:].tolist():
+        if direction == 0.0:
+            if abs(value - extreme) > dead_band:
+                direction, extreme = math.copysign(1.0, value - extreme), value
+        elif (value - extreme) * direction > 0.0:
+            extreme = value
+        elif (extreme - value) * direction > dead_band:
+            count, direction, extreme = count + 1, -direction, value
+    return count
 
 
 def hold_excursion(setpoint: np.ndarray, error: np.ndarray, band: float) -> float:
@@ -307,7 +323,8 @@ def axis_metrics(axis: str, time: np.ndarray, output: np.ndarray, setpoint: np.n
         rate_violations=int(np.count_nonzero(
             rate > limits.input_rate_max + VIOLATION_TOLERANCE)),
         state_violations=state_violations, state_peak=state_peak,
-        reversals=reversals(command, REVERSAL_DEAD_BAND * limits.input_rate_max),
+        reversals=reversals(command,
+                            REVERSAL_DEAD_BAND * (limits.input_max - limits.input_min)),
         hold_excursion=(hold_excursion(setpoint, error, HOLD_BAND)
                         if np.all(np.isfinite(setpoint)) else None))
 

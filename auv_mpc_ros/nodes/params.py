@@ -150,6 +150,13 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                      '(input unit)', 0.0, 1e3),
     'estimator.current_std': _ro(float, 'estimator current-state std per sample (m/s); '
                                  '0 = no current state', 0.0, 10.0),
+    'limits.attitude_first_sample': _ro(int, 'depth: first prediction sample of the pitch '
+                                        'limit', 1, 1000),
+    'mpc.error_max': _ro(float, 'set-point governor: largest output error the MPC acts on',
+                         1e-6, 1e9),
+    'model.drag_coefficient': _ro(float, 'speed: quadratic surge drag C (N/(m/s)^2); the '
+                                  'model damping is then 2 C u at each scheduled speed',
+                                  0.0, 1e4),
     'model.vehicle': _ro(str, 'vehicle file whose linearisation is the remus100 model '
                          '(set by the launcher from plant_simulator.vehicle)'),
 }
@@ -157,6 +164,8 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
 _FAMILY_SPECS: Dict[str, ParamSpec] = {
     'estimator.measurement_std.': _ro(float, 'estimator: sensor noise std of this model '
                                       "state (the state's unit)", 0.0, 1e3),
+    'mpc.increment_weight.': _ro(float, 'weight on the squared per-sample increment of this '
+                                 'model state (ride quality)', 0.0, 1e12),
 }
 _SPEED_LIMITS = {
     'limits.input_min': ParamSpec(float, 'lowest thrust command (N)', -100.0, 100.0),
@@ -175,6 +184,8 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
         'model.mass': _ro(float, "surge mass m - X_u' (kg)", 0.1, 1e4),
         'model.damping': _ro(float, 'linear surge damping R (kg/s)', 0.0, 1e4),
         'model.thrust_deduction': _ro(float, 'thrust deduction t_p', 0.0, 0.99),
+        'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the speed designs (used '
+                                     'with model.drag_coefficient)'),
         **_SPEED_LIMITS,
         'failsafe.command': ParamSpec(float, 'thrust while the state is stale (N)',
                                       -100.0, 100.0),
