@@ -48,6 +48,9 @@ _INFINITY = 1e30
 #: Constraint violation (in the constraint's units) tolerated before solving the QP.
 _FEASIBILITY_TOLERANCE = 1e-9
 _DAQP_OPTIMAL = 1
+_DAQP_INFEASIBLE = -1
+#: DAQP's proximal regularisation for the retry of a (falsely) infeasible QP.
+_PROXIMAL = 1e-6
 #: Measurements and set points beyond this magnitude are rejected as implausible.
 _IMPLAUSIBLE = 1e100
 #: Control periods at an input limit without progress before a set point is called unreachable.
@@ -278,6 +281,9 @@ class Controller:
         self._context = np.zeros(context)
         slack_of_row = np.concatenate(slack_of_row)
         # Whitened QP in z = [eps; xi] with xi = U eta (so the Hessian is the identity).
+        # The slacks keep their own scale (rows -eps, cost rho eps^2 + rho eps): rescaling
+        # them to unit cost (rows -s / sqrt(rho)) makes DAQP's infeasibility test trip
+        # on the 1e-4 coefficients, even with its proximal iteration.
         n_slack = len(self.state_limits)
         U = self.design.omega_factor
         G_xi = solve_triangular(U, self._G.T, trans='T').T
@@ -425,7 +431,7 @@ class Controller:
         """Solve the full QP; return (eta, active count, max slack) or None on failure."""
         f = np.concatenate([self._qp_f_slack, self._qp_linear @ x])
         bupper = np.concatenate([np.full(self._n_slack, _INFINITY), h])
-        solution = _daqp(self._qp_H, f, self._qp_A, bupper, self._qp_blower, self._sense)
+        solution = solve_qp(self._qp_H, f, self._qp_A, bupper, self._qp_blower, self._sense)
         if solution is None:
             self._sense[:] = 0
             return None
@@ -437,8 +443,8 @@ class Controller:
 
     def _solve_input_limited_qp(self, x: np.ndarray, h: np.ndarray):
         """Solve with the input magnitude and rate rows only; (eta, active count) or None."""
-        solution = _daqp(self._hard_H, self._qp_linear @ x, self._hard_A, h[self._hard_rows],
-                         self._hard_blower, None)
+        solution = solve_qp(self._hard_H, self._qp_linear @ x, self._hard_A,
+                            h[self._hard_rows], self._hard_blower, None)
         if solution is None:
             return None
         xi, active = solution
@@ -458,12 +464,29 @@ def _state_weight(model: LinearModel, settings: MpcSettings) -> Optional[np.ndar
     return Q
 
 
-def _daqp(H, f, A, bupper, blower, sense):
-    """Call DAQP; return (solution, active-set mask) or None, never raising."""
-    try:
-        z, _, exitflag, info = daqp.solve(H, f, A, bupper, blower, sense)
-    except Exception:  # noqa: B902 - a solver error must never escape a control step
-        return None
-    if exitflag != _DAQP_OPTIMAL or not np.all(np.isfinite(z)):
-        return None
-    return z, np.asarray(info['lam']) != 0.0
+def solve_qp(H: np.ndarray, f: np.ndarray, A: np.ndarray, bupper: np.ndarray,
+             blower: np.ndarray, sense: Optional[np.ndarray] = None):
+    """
+    Solve min 1/2 z^T H z + f^T z s.t. blower <= [z_bounds; A z] <= bupper with DAQP.
+
+    DAQP's dual active-set iteration can declare a degenerate problem infeasible
+    (exit flag -1): with the fin at its limit dozens of input rows are active at
+    once, and the state-limit rows of the unstable prediction are nearly parallel.
+    The slack problems of :class:`Controller` are feasible by construction, so an
+    infeasibility report is retried with DAQP's proximal-point iteration
+    (``eps_prox``), which converges to the same, exact solution.  Returns
+    (z, active-set mask) or None; never raises.
+
+    :param sense: DAQP constraint types / warm-start active set, or None.
+    """
+    for settings in ({}, {'eps_prox': _PROXIMAL}):
+        try:
+            z, _, exitflag, info = daqp.solve(H, f, A, bupper, blower, sense, **settings)
+        except Exception:  # noqa: B902 - a solver error must never escape a control step
+            return None
+        if exitflag == _DAQP_OPTIMAL and np.all(np.isfinite(z)):
+            return z, np.asarray(info['lam']) != 0.0
+        if exitflag != _DAQP_INFEASIBLE:
+            return None
+        sense = None
+    return None
