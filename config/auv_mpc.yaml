@@ -13,6 +13,28 @@
     control_period: 0.2          # s, MPC sample time Ts (Table II) and lockstep period
     lockstep: false              # true: deterministic sim-time lockstep (the launcher's
                                  # default); false: real time, controllers on 5 Hz timers
+    plausibility:                # the states a REMUS 100 can report (core/state_integrity.py);
+                                 # a controller rejects a finite state outside them like a NaN
+                                 # one (docs/failure_modes.md); the plant does not use them
+      position_max: 1000000.0    # m, |north| and |east| from the origin
+      depth_min: -5.0            # m: 5 m above the surface (a wave crest, a noisy sensor)
+      depth_max: 300.0           # m, 3x the 100 m rating (the envelope failsafe acts at 105 m)
+      speed_max: 5.0             # m/s, |u|: 2x the 2.5 m/s the 11 N propeller gives
+      cross_speed_max: 3.0       # m/s, |v| and |w|
+      rate_max: 3.0              # rad/s, |p|, |q| and |r| (the agile linear model: 0.7 rad/s)
+      fin_max: 0.35              # rad, |rudder| and |stern_plane| positions: 20 deg, above the
+                                 # 13.6 deg (0.237 rad) fin stops
+      thrust_min: -5.0           # N (the propeller gives [0, 11] N)
+      thrust_max: 20.0           # N
+    state_integrity:             # how controllers judge the stamps of odom and actuators
+      future_tolerance: 0.2      # s a stamp may lead the controller's clock (real or sim time;
+                                 # not checked in lockstep, where stamps are sim time)
+      restart_jump: 1.0          # s: a backward stamp jump at least this large may be a
+                                 # restarted plant (smaller ones are late or duplicate copies)
+      restart_messages: 3        # consecutive states on the earlier timeline, none from the old
+                                 # one in between, that confirm the restart (a lockstep plant
+                                 # repeats its instant every 0.02 s while it waits)
+      reset_interval: 5.0        # s (steady clock) between two controller resets at most
 
 /**/plant_simulator:
   ros__parameters:
@@ -48,6 +70,13 @@
                                  # trim; Prestero's REMUS is +7.0 N (306 N), which needs
                                  # about -8.7 deg of stern plane to fly level at 1.54 m/s
     diagnostics_period: 1.0      # s of wall time between the plant's /diagnostics statuses
+    command_stale_periods: 10.0  # control periods (plant time) without a finite command on an
+                                 # actuator's topic, once it has had one, before the plant
+                                 # applies the vehicle failsafe below (ERROR): a lost autopilot
+    vehicle_failsafe:            # the vehicle's own abort, as REMUS does on a lost autopilot
+      thrust: 0.0                # N, propeller stopped
+      rudder: 0.0                # rad, centred
+      stern_plane: -0.1          # rad, rise (nose up; a positively buoyant vehicle surfaces)
 
 /**/speed_controller:
   ros__parameters:
@@ -79,7 +108,11 @@
       input_rate_max: 2.0        # N per control period
     failsafe:
       command: 0.0               # N, thrust while the state is stale (propeller stopped)
-      stale_periods: 3.0         # control periods without a valid state before the failsafe
+      hold_periods: 3.0          # control periods without a valid state before the node holds
+                                 # its last command (WARN): a scheduling stall
+      stale_periods: 10.0        # ... and before the failsafe (ERROR): a dead plant, 2 s
+      setpoint_wait: 1.0         # s (steady clock) with a state but no set point before the
+                                 # node holds the current output as its set point (WARN)
     setpoint:
       min: 0.0                   # m/s
       max: 2.5                   # m/s
@@ -117,7 +150,11 @@
       input_rate_max: 0.1        # rad per control period
     failsafe:
       command: 0.0               # rad, rudder while the state is stale (centred)
-      stale_periods: 3.0         # control periods without a valid state before the failsafe
+      hold_periods: 3.0          # control periods without a valid state before the node holds
+                                 # its last command (WARN): a scheduling stall
+      stale_periods: 10.0        # ... and before the failsafe (ERROR): a dead plant, 2 s
+      setpoint_wait: 1.0         # s (steady clock) with a state but no set point before the
+                                 # node holds the current output as its set point (WARN)
 
 /**/depth_controller:
   ros__parameters:
@@ -158,7 +195,11 @@
     failsafe:
       command: -0.1              # rad, stern plane in the failsafe: negative = rise (nose up,
                                  # -5.7 deg), so a positively buoyant vehicle surfaces
-      stale_periods: 3.0         # control periods without a valid state before the failsafe
+      hold_periods: 3.0          # control periods without a valid state before the node holds
+                                 # its last command (WARN): a scheduling stall
+      stale_periods: 10.0        # ... and before the failsafe (ERROR): a dead plant, 2 s
+      setpoint_wait: 1.0         # s (steady clock) with a state but no set point before the
+                                 # node holds the current output as its set point (WARN)
     envelope:
       abort_pitch: 0.5236        # rad (30 deg): |pitch| above it puts the depth axis in failsafe
       depth_margin: 5.0          # m below setpoint.max (the rating) that also aborts

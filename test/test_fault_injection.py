@@ -118,42 +118,60 @@ def reference_command(node, state: VehicleState, previous_input: float) -> float
     return reference.step(state, node.setpoint).input
 
 
-def test_stale_state_commands_the_failsafe_then_resumes_bumplessly(ros):
+def test_stale_state_holds_then_moves_to_the_failsafe_then_resumes_bumplessly(ros):
     probe = Probe(ros)
     node = controller(ros, 'depth')
     rate = node.params['limits.input_rate_max']
     failsafe = node.params['failsafe.command']
     assert failsafe < 0.0  # rise: a negative stern plane pitches the nose up
+    assert node.params['failsafe.hold_periods'] == 3.0
+    assert node.params['failsafe.stale_periods'] == 10.0
     probe.setpoints['depth'].publish(Float64(data=10.0))
     assert ros.spin(lambda: node.setpoint == 10.0)
-    state = VehicleState(u=1.54, down=5.0, stern_plane=0.05)
+    state = VehicleState(u=1.54, down=5.0, stern_plane=0.2)
     probe.feed(node, state, 10 * NS)
     result, command, status = probe.step(node, 'depth')
     assert result.status is not StepStatus.FALLBACK and command == result.input
     assert status.level == DiagnosticStatus.OK and values(status)['mode'] == 'control'
-    # No new state: still under control up to 3 periods, the failsafe beyond.
+    # No new state: still under control up to 3 periods (a scheduling stall) ...
     probe.set_clock(node, 10 * NS + 3 * NS // 5)
-    assert probe.step(node, 'depth')[2].level == DiagnosticStatus.OK
-    probe.set_clock(node, 10 * NS + 4 * NS // 5)
-    result, command, status = probe.step(node, 'depth')
-    assert command == failsafe and result.status is StepStatus.FALLBACK
-    assert status.level == DiagnosticStatus.ERROR and values(status)['mode'] == 'failsafe'
-    assert 'no valid state for 0.80 s' in status.message
+    _, controlled, status = probe.step(node, 'depth')
+    assert status.level == DiagnosticStatus.OK
+    # ... then the last command is held (WARN) up to 10 periods ...
+    for t in (10 * NS + 4 * NS // 5, 12 * NS):
+        probe.set_clock(node, t)
+        result, command, status = probe.step(node, 'depth')
+        assert command == controlled and result.status is StepStatus.FALLBACK
+        assert status.level == DiagnosticStatus.WARN and values(status)['mode'] == 'control'
+        assert 'holding the last command' in status.message
+    assert probe.logged(node, Log.WARN, 'holding the last command: no valid state for 0.80 s')
+    # ... and beyond, the failsafe (ERROR), reached at the rate limit.
+    moves = [controlled]
+    for k in range(1, 6):
+        probe.set_clock(node, 12 * NS + k * NS // 5)
+        result, command, status = probe.step(node, 'depth')
+        assert result.status is StepStatus.FALLBACK
+        assert status.level == DiagnosticStatus.ERROR and values(status)['mode'] == 'failsafe'
+        assert abs(command - moves[-1]) <= rate + 1e-12
+        moves.append(command)
+    assert moves[-1] == failsafe and moves[1] != failsafe  # 0.2 -> -0.1 takes 3 moves
+    assert 'no valid state for 2.20 s' in probe.statuses[-1].message or any(
+        'no valid state for 2.20 s' in s.message for s in probe.statuses)
     assert node.failsafe is Failsafe.STALE and node.failsafe_entries == 1
     assert probe.logged(node, Log.ERROR, 'failsafe (stale state)')
     # Invalid states do not count as state: the failsafe holds.
-    bad = conversions.state_to_odometry(state, conversions.time_message(11 * NS))
+    bad = conversions.state_to_odometry(state, conversions.time_message(13 * NS))
     bad.twist.twist.linear.x = math.inf
     probe.odom.publish(bad)
     assert ros.spin(lambda: node.rejected_states == 1)
-    probe.set_clock(node, 11 * NS)
+    probe.set_clock(node, 13 * NS)
     _, command, status = probe.step(node, 'depth')
     assert command == failsafe and status.level == DiagnosticStatus.ERROR
     assert values(status)['rejected_states'] == '1'
     assert probe.logged(node, Log.WARN, 'ignored odom message')
     # A valid state again: MPC control from the failsafe command, memory reset.
     back = VehicleState(u=1.4, down=5.5, pitch=0.05, stern_plane=-0.08)
-    probe.feed(node, back, 12 * NS)
+    probe.feed(node, back, 14 * NS)
     result, command, status = probe.step(node, 'depth')
     assert node.failsafe is None and values(status)['mode'] == 'control'
     assert status.level == DiagnosticStatus.OK
@@ -175,14 +193,19 @@ def test_the_5_hz_timer_flies_into_the_failsafe_when_the_states_stop(ros):
         ros.spin(lambda: False, timeout=0.05)
     assert node.failsafe is None and len(probe.commands['depth']) >= 5
     count = len(probe.commands['depth'])
-    assert ros.spin(lambda: node.failsafe is Failsafe.STALE, timeout=5.0)
-    assert ros.spin(lambda: len(probe.commands['depth']) >= count + 6, timeout=5.0)
-    tail = [message.data for message in probe.commands['depth'][count:]]
-    # At most 3 periods of MPC commands after the last state, then only the failsafe.
-    first = tail.index(node.params['failsafe.command'])
-    assert first <= 4 and set(tail[first:]) == {node.params['failsafe.command']}
+    assert ros.spin(lambda: node.failsafe is Failsafe.STALE, timeout=10.0)
+    failsafe = node.params['failsafe.command']
+    assert ros.spin(lambda: probe.commands['depth'][-1].data == failsafe, timeout=10.0)
+    assert len(probe.commands['depth']) > count
     name = node.get_fully_qualified_name()
-    assert [s.level for s in probe.statuses if s.name == name][-1] == DiagnosticStatus.ERROR
+    assert ros.spin(lambda: [s.level for s in probe.statuses if s.name == name][-1]
+                    == DiagnosticStatus.ERROR)
+    # The last command was held (WARN) before the failsafe (ERROR).
+    held = [values(s)['command'] for s in probe.statuses
+            if s.name == name and 'holding the last command' in s.message]
+    assert held and len(set(held)) == 1
+    assert all(s.level == DiagnosticStatus.WARN for s in probe.statuses
+               if s.name == name and 'holding' in s.message)
 
 
 def test_bad_states_are_counted_and_reported_warn_until_a_good_one(ros):
@@ -285,7 +308,8 @@ def test_time_going_back_resets_the_controller_and_the_timer_goes_on(ros):
     # The plant restarts: /clock and the state stamps go back to 0, the thrust to 1 N.
     count = len(probe.commands['speed'])
     probe.set_clock(node, 0)
-    assert probe.logged(node, Log.WARN, 'clock went back by 3.000 s: controller reset')
+    assert probe.logged(node, Log.WARN, 'clock went back by 3.000 s: plant restarted, '
+                        'controller reset')
     assert node.state is None and node.step() is None  # no state from the old run is used
     for k in range(0, 6):
         probe.feed(node, VehicleState(u=1.0, thrust=1.0), k * NS // 5)

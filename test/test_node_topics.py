@@ -101,21 +101,26 @@ def test_lockstep_controller_steps_once_per_complete_instant(ros):
     probe.setpoints['speed'].publish(Float64(data=1.2))
     assert ros.spin(lambda: node.setpoint == 1.2)
     state = VehicleState(u=1.54, thrust=4.0)
-    probe.publish_state(state, 0)
+    t0 = 10 * NS  # a plant 10 s into its run
+    probe.publish_state(state, t0)
     assert ros.spin(lambda: len(commands) == 1)
-    probe.publish_state(state, 0)  # the plant repeating an instant it waits on
-    probe.odom.publish(conversions.state_to_odometry(state, conversions.time_message(NS // 5)))
+    probe.publish_state(state, t0)  # the plant repeating an instant it waits on
+    probe.odom.publish(conversions.state_to_odometry(state, conversions.time_message(
+        t0 + NS // 5)))
     ros.spin(lambda: False, timeout=0.3)
     assert len(commands) == 1  # a repeat, then half of the next instant
     probe.actuators.publish(conversions.actuators_message(state, conversions.time_message(
-        NS // 5)))
+        t0 + NS // 5)))
     assert ros.spin(lambda: len(commands) == 2)
     # The first command moves bumplessly from the actuator's 4 N by at most the rate limit.
     assert abs(commands[0].data - 4.0) <= node.params['limits.input_rate_max']
-    # A restarted plant (time back to 0): the controller resets and steps again.
-    probe.publish_state(VehicleState(u=1.54, thrust=2.0), 0)
+    # A restarted plant (time back to 0, the instant repeated while the plant waits): the
+    # controller resets and steps again once the earlier timeline has persisted.
+    for _ in range(node.params['state_integrity.restart_messages']):
+        probe.publish_state(VehicleState(u=1.54, thrust=2.0), 0)
     assert ros.spin(lambda: len(commands) == 3)
     assert abs(commands[2].data - 2.0) <= node.params['limits.input_rate_max']
+    assert node.restarts == 1
 
 
 def test_latched_setpoint_reaches_a_controller_started_later(ros):

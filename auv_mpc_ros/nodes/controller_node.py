@@ -24,39 +24,50 @@ In lockstep the plant publishes each control instant once (and repeats it
 while it waits), so the node steps when the odometry and the actuator state of
 a new stamp have both arrived, exactly once per stamp.
 
-Faults (README "Failure modes"): bad set points and states are rejected and
-reported WARN; a solver fallback is counted and reported WARN; with no valid
-state for more than ``failsafe.stale_periods`` control periods, and for the
-depth axis outside its envelope (``envelope.*``), the node publishes its
-``failsafe.command`` and reports ERROR, then resumes control bumplessly from
-that command with a reset controller.  A step never raises out of a callback.
+Faults (docs/failure_modes.md): bad set points and states are rejected and
+reported WARN; states pass the checks of :mod:`~auv_mpc_ros.core.state_integrity`
+(plausible, in stamp order, not ahead of the clock; a restarted plant needs
+persistent evidence); a solver fallback is counted and reported WARN; with no
+valid state for more than ``failsafe.hold_periods`` control periods the node
+holds its last command (WARN), beyond ``failsafe.stale_periods``, with more than
+one state publisher, and for the depth axis outside its envelope
+(``envelope.*``), it moves to its ``failsafe.command`` and reports ERROR, then
+resumes control bumplessly.  Every command published keeps the input rate
+limit.  A step never raises out of a callback.
 """
 
+import collections
 from dataclasses import replace
 import enum
 import functools
 import math
 import sys
+import time
 from typing import Callable, Dict, Mapping, Optional, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, AxisController, build_axis_controller, node_name
 from auv_mpc_ros.core.controller import StepResult, StepStatus
 from auv_mpc_ros.core.frames import wrap_angle
 from auv_mpc_ros.core.scenarios import SETPOINT_STATE_FIELDS
+from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityBounds, \
+    SlewGuard, StampGate, StampRules, Verdict
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, run_node, \
     watch_parameters
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
-from rclpy.clock import JumpThreshold, TimeJump
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType, JumpThreshold, TimeJump
 from rclpy.duration import Duration
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 _NANOSECONDS = 1e9
-_WARN_PERIOD = 5.0  # s between repeated warnings
+_WARN_PERIOD = 5.0  # s between repeated warnings; also how long a rejection stays reported
+_GRAPH_PERIOD = 1.0  # steady s between two looks at the publishers of the input topics
+_SETPOINT_TYPE = 'std_msgs/msg/Float64'
 _LEVELS = {StepStatus.UNCONSTRAINED: DiagnosticStatus.OK,
            StepStatus.CONSTRAINED: DiagnosticStatus.OK,
            StepStatus.FALLBACK: DiagnosticStatus.WARN}
@@ -67,6 +78,7 @@ class Failsafe(enum.Enum):
 
     STALE = 'stale state'
     ENVELOPE = 'outside the envelope'
+    PUBLISHERS = 'more than one state publisher'
 
 
 def _depth_envelope(params: Mapping, state: VehicleState, engaged: bool) -> str:
@@ -112,9 +124,10 @@ def check_controller_params(axis: str, params: Mapping) -> AxisController:
     """
     Build the controller of ``axis`` and check the node's own cross-field rules.
 
-    ``failsafe.command`` within the input limits; for depth, an envelope outside
-    the MPC's pitch limit with a hysteresis that lets control resume.  Returns
-    the controller; ValueError naming the parameter.
+    ``failsafe.command`` within the input limits; ``failsafe.hold_periods`` <=
+    ``failsafe.stale_periods``; valid ``plausibility.*`` and ``state_integrity.*``;
+    for depth, an envelope outside the MPC's pitch limit with a hysteresis that
+    lets control resume.  Returns the controller; ValueError naming the parameter.
     """
     controller = build_axis_controller(axis, params)
     command, low, high = (params['failsafe.command'], params['limits.input_min'],
@@ -122,6 +135,10 @@ def check_controller_params(axis: str, params: Mapping) -> AxisController:
     if not low <= command <= high:
         raise ValueError(f"parameter 'failsafe.command' ({command}) must lie within "
                          f'[limits.input_min, limits.input_max] = [{low}, {high}]')
+    freshness(0.0, params['control_period'], params['failsafe.hold_periods'],
+              params['failsafe.stale_periods'])
+    PlausibilityBounds.from_params(params)
+    StampRules.from_params(params)
     _AXIS_CHECKS.get(axis, lambda params: None)(params)
     return controller
 
@@ -150,30 +167,45 @@ class ControllerNode(Node):
         self.lockstep = self.params['lockstep']
         self.control_period = self.params['control_period']
         self.setpoint: Optional[float] = None
+        #: Where the set point comes from: 'topic', or 'held' (the output when none came).
+        self.setpoint_source = ''
         self.state: Optional[VehicleState] = None
         self.last_result: Optional[StepResult] = None
-        #: Counts since the start: bad set points and states ignored, solver fallbacks,
-        #: entries into the failsafe.
+        #: Counts since the start: bad set points and states ignored, late / duplicate
+        #: states dropped, plant restarts, solver fallbacks, entries into the failsafe.
         self.rejected_setpoints = 0
         self.rejected_states = 0
+        self.dropped_states = 0
+        self.restarts = 0
         self.fallbacks = 0
         self.failsafe_entries = 0
         #: Why the node commands its failsafe now (None: under MPC control).
         self.failsafe: Optional[Failsafe] = None
         self._envelope = ENVELOPES.get(axis)
         self._output_field = SETPOINT_STATE_FIELDS[self.controller.setpoint_field]
-        self._setpoint_problem = ''
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._build_checks(self.params)
+        #: Problems to report, with the steady time they were seen (set points decay).
+        self._setpoint_problem = ('', -math.inf)
         self._state_problem = ''
+        self._graph_problems: Dict[str, str] = {}
         self._odom_state: Optional[VehicleState] = None
-        self._odom_stamp = -1
+        self._odom_stamp = self._actuator_stamp = -1
+        self._arrivals = {qos.ODOM_TOPIC: 0, qos.ACTUATORS_TOPIC: 0}
         self._actuators = (0.0, 0.0, 0.0)
-        self._actuator_stamp = -1
         self._stepped_stamp = -1
         self._state_stamp = 0
-        # The set-point subscription comes first: when a set point and a state are ready
-        # together the executor delivers them in creation order, set point first.
+        self._first_state_steady: Optional[float] = None
+        self._recent_setpoints = collections.deque(maxlen=8)
+        # The set-point subscriptions come first: when a set point and a state are ready
+        # together the executor delivers them in creation order, set point first.  The
+        # latched one gets a transient-local publisher's history; the volatile one also
+        # matches volatile publishers (`ros2 topic pub`); a sample both deliver counts once.
         self._setpoint_topic = self.create_subscription(
-            Float64, qos.SETPOINT_TOPICS[axis], self._on_setpoint, qos.SETPOINT_QOS).topic_name
+            Float64, qos.SETPOINT_TOPICS[axis], self._on_setpoint_message,
+            qos.SETPOINT_QOS).topic_name
+        self.create_subscription(Float64, qos.SETPOINT_TOPICS[axis], self._on_setpoint_message,
+                                 qos.SETPOINT_VOLATILE_QOS)
         self.create_subscription(JointState, qos.ACTUATORS_TOPIC,
                                  self._on_actuators, qos.STATE_QOS)
         self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom,
@@ -184,12 +216,13 @@ class ControllerNode(Node):
             DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
         self.timer = None if self.lockstep else self.create_timer(
             self.control_period, self._guarded_step)
+        self.create_timer(_GRAPH_PERIOD, self.check_graph, clock=self._steady)
         # Sim time going back (a restarted simulation): the held state is from the future.
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
                           on_clock_change=False), post_callback=self._on_time_jump)
-        watch_parameters(self, self.params, functools.partial(check_controller_params, axis),
-                         self._rebuild)
+        watch_parameters(self, self.params, self._check_change, self._rebuild)
+        self.add_on_set_parameters_callback(self._refuse_clock_change)
         self.get_logger().info(
             f'{axis} MPC every {self.control_period} s, '
             + ('stepping on each lockstep instant' if self.lockstep else 'on the node clock'))
@@ -198,47 +231,99 @@ class ControllerNode(Node):
         """
         One control step: publish the command for the coming period and the diagnostics.
 
-        The MPC input, or the ``failsafe.command`` (status FALLBACK, diagnostics
-        ERROR) while the state is stale or the vehicle outside its envelope.
+        The MPC input; the last command held (status FALLBACK, diagnostics WARN)
+        while the state is a little stale; a rate-limited move to the
+        ``failsafe.command`` (diagnostics ERROR) while it is stale, the vehicle
+        outside its envelope or the state published by more than one node.
         Returns the step result, or None (nothing commanded) while there is no
         state or no set point yet.
         """
         if self.state is None:
             self._publish_diagnostics(DiagnosticStatus.WARN, 'waiting for state')
             return None
-        # In lockstep the step runs on the state's arrival: the state is of this instant.
-        age = 0.0 if self.lockstep else max(
-            0.0, (self.get_clock().now().nanoseconds - self._state_stamp) / _NANOSECONDS)
-        failsafe, reason = self._failsafe_reason(age)
+        age = self._state_age()
+        grade = freshness(age, self.control_period, self.params['failsafe.hold_periods'],
+                          self.params['failsafe.stale_periods'])
+        failsafe, reason = self._failsafe_reason(grade, age)
         if failsafe is not None:
             return self._command_failsafe(failsafe, reason, age)
         if self.failsafe is not None:
             self._resume()
-        if self.setpoint is None:
+        if grade is Freshness.HOLD:
+            return self._hold(age)
+        if self.setpoint is None and not self._hold_output():
             self._publish_diagnostics(DiagnosticStatus.WARN,
                                       f'waiting for set point on {self._setpoint_topic}')
             return None
         result = self.controller.step(self.state, self.setpoint)
+        command = self._guard.limit(result.input, self._actuator())
+        if command != result.input:
+            # Only when the state changed under the controller (another vehicle's actuator
+            # after a reset): the controller goes on from what was published.
+            self.controller.reset(command)
+            result = replace(result, input=command, status=StepStatus.FALLBACK,
+                             message=f'command {result.input:.6g} rate-limited to {command:.6g}')
         self.last_result = result
-        self._command_publisher.publish(Float64(data=result.input))
+        self._command_publisher.publish(Float64(data=command))
         if result.status is StepStatus.FALLBACK:
             self.fallbacks += 1
             self.get_logger().warn(f'MPC fallback ({self.fallbacks} so far): {result.message}',
                                    throttle_duration_sec=_WARN_PERIOD)
         level = _LEVELS[result.status]
-        messages = [result.message or result.status.name.lower()]
-        for problem in (self._setpoint_problem, self._state_problem):
-            if problem:
-                level = max(level, DiagnosticStatus.WARN)
-                messages.append(problem)
+        messages = [result.message or result.status.name.lower()] + self._problems()
+        if len(messages) > 1:
+            level = max(level, DiagnosticStatus.WARN)
         self._publish_diagnostics(level, '; '.join(messages), result, age)
         return result
 
-    def _failsafe_reason(self, age: float) -> Tuple[Optional[Failsafe], str]:
-        stale_after = self.params['failsafe.stale_periods'] * self.control_period
-        if age > stale_after:
+    def check_graph(self) -> None:
+        """
+        Look at the publishers of the input topics (every second, on a steady timer).
+
+        More than one publisher on ``odom`` or ``actuators`` (two plants, or a
+        replay) puts the node in failsafe; a set-point publisher of the wrong
+        type (invisible otherwise) is reported WARN.
+        """
+        problems = {}
+        for topic in (qos.ODOM_TOPIC, qos.ACTUATORS_TOPIC):
+            name = self.resolve_topic_name(topic)
+            publishers = self.get_publishers_info_by_topic(name)
+            if len(publishers) > 1:
+                nodes = sorted(f'{p.node_namespace.rstrip("/")}/{p.node_name}'
+                               for p in publishers)
+                problems[topic] = f'{len(publishers)} publishers on {name}: {nodes}'
+        wrong = sorted({f'{p.node_namespace.rstrip("/")}/{p.node_name} ({p.topic_type})'
+                        for p in self.get_publishers_info_by_topic(self._setpoint_topic)
+                        if p.topic_type != _SETPOINT_TYPE})
+        if wrong:
+            problems['setpoint'] = (f'set-point publishers of the wrong type on '
+                                    f'{self._setpoint_topic} (not {_SETPOINT_TYPE}): {wrong}')
+        for key, problem in problems.items():
+            if self._graph_problems.get(key) != problem:
+                log = self.get_logger().warn if key == 'setpoint' else self.get_logger().error
+                log(problem)
+        self._graph_problems = problems
+
+    def _state_age(self) -> float:
+        # In lockstep the step runs on the state's arrival: the state is of this instant.
+        if self.lockstep:
+            return 0.0
+        now = self.get_clock().now().nanoseconds
+        oldest = min(self._state_stamp, self._actuator_stamp, *self._arrivals.values())
+        return max(0.0, (now - oldest) / _NANOSECONDS)
+
+    def _actuator(self) -> float:
+        return getattr(self.state, self.controller.command_field)
+
+    def _failsafe_reason(self, grade: Freshness, age: float) -> Tuple[Optional[Failsafe], str]:
+        if grade is Freshness.FAILSAFE:
+            stale_after = self.params['failsafe.stale_periods'] * self.control_period
             return Failsafe.STALE, (f'no valid state for {age:.2f} s (more than '
                                     f'{stale_after:.2f} s)')
+        spoofed = [self._graph_problems[topic] for topic in (qos.ODOM_TOPIC, qos.ACTUATORS_TOPIC)
+                   if topic in self._graph_problems]
+        if spoofed:
+            return Failsafe.PUBLISHERS, '; '.join(spoofed)
         if self._envelope is not None:
             reason = self._envelope(self.params, self.state, self.failsafe is not None)
             if reason:
@@ -246,36 +331,75 @@ class ControllerNode(Node):
         return None, ''
 
     def _command_failsafe(self, failsafe: Failsafe, reason: str, age: float) -> StepResult:
-        command = self.params['failsafe.command']
+        target = self.params['failsafe.command']
         if failsafe is not self.failsafe:
             self.failsafe_entries += self.failsafe is None
             self.failsafe = failsafe
             self.get_logger().error(
                 f'failsafe ({failsafe.value}): {reason}; commanding '
-                f'{self.controller.command_field} = {command}',
+                f'{self.controller.command_field} = {target}',
                 throttle_duration_sec=_WARN_PERIOD)
+        command = self._guard.limit(target, self._actuator())  # at the rate limit
         result = StepResult(command, StepStatus.FALLBACK, message=f'failsafe: {reason}')
         self.last_result = result
         self._command_publisher.publish(Float64(data=command))
         self._publish_diagnostics(DiagnosticStatus.ERROR, result.message, result, age)
         return result
 
+    def _hold(self, age: float) -> StepResult:
+        held = self._guard.last if self._guard.last is not None else self._actuator()
+        command = self._guard.limit(held, self._actuator())
+        hold_after = self.params['failsafe.hold_periods'] * self.control_period
+        message = (f'holding the last command: no valid state for {age:.2f} s (more than '
+                   f'{hold_after:.2f} s)')
+        self.get_logger().warn(message, throttle_duration_sec=_WARN_PERIOD)
+        result = StepResult(command, StepStatus.FALLBACK, message=message)
+        self.last_result = result
+        self._command_publisher.publish(Float64(data=command))
+        self._publish_diagnostics(DiagnosticStatus.WARN, message, result, age)
+        return result
+
     def _resume(self) -> None:
-        # Integrators (the controller memory) start over, bumpless from the failsafe command.
-        self.controller.reset(self.params['failsafe.command'])
+        # Integrators (the controller memory) start over, bumpless from the last command.
+        self.controller.reset(self._guard.last)
         self.get_logger().info(f'back from the failsafe ({self.failsafe.value}): '
                                'MPC control resumed')
         self.failsafe = None
+
+    def _hold_output(self) -> bool:
+        """After ``failsafe.setpoint_wait`` with a state and no set point, hold the output."""
+        if self._first_state_steady is None or time.monotonic() - self._first_state_steady \
+                < self.params['failsafe.setpoint_wait']:
+            return False
+        low, high = self.controller.setpoint_range
+        output = getattr(self.state, self._output_field)
+        self.setpoint = min(max(float(wrap_angle(output)) if self.controller.controller.wrap_output
+                                else output, low), high)
+        self.setpoint_source = 'held'
+        self.get_logger().warn(
+            f'no set point on {self._setpoint_topic} within '
+            f'{self.params["failsafe.setpoint_wait"]} s: holding the current '
+            f'{self.controller.setpoint_field} {self.setpoint:.4g}')
+        return True
+
+    def _problems(self):
+        problem, seen = self._setpoint_problem
+        recent = [problem] if problem and time.monotonic() - seen < _WARN_PERIOD else []
+        graph = [self._graph_problems['setpoint']] if 'setpoint' in self._graph_problems else []
+        return recent + [p for p in (self._state_problem,) if p] + graph
 
     def _publish_diagnostics(self, level: bytes, message: str,
                              result: Optional[StepResult] = None, age: float = math.nan) -> None:
         values: Dict[str, str] = {
             'axis': self.axis,
             'setpoint': f'{self.setpoint}',
+            'setpoint_source': self.setpoint_source,
             'output': f'{getattr(self.state, self._output_field, math.nan)}',
             'state_age_s': f'{age:.3f}',
             'rejected_setpoints': str(self.rejected_setpoints),
             'rejected_states': str(self.rejected_states),
+            'dropped_states': str(self.dropped_states),
+            'restarts': str(self.restarts),
             'fallbacks': str(self.fallbacks),
             'mode': 'control' if self.failsafe is None else 'failsafe',
             'failsafe_entries': str(self.failsafe_entries),
@@ -303,70 +427,135 @@ class ControllerNode(Node):
                                     throttle_duration_sec=_WARN_PERIOD)
             self._publish_diagnostics(DiagnosticStatus.ERROR, f'control step failed: {error}')
 
+    def _on_setpoint_message(self, message: Float64, info) -> None:
+        key = (info['source_timestamp'], info['publication_sequence_number'])
+        if key in self._recent_setpoints:
+            return  # the same sample on the other set-point subscription
+        self._recent_setpoints.append(key)
+        self._on_setpoint(message)
+
     def _on_setpoint(self, message: Float64) -> None:
         value = message.data
         low, high = self.controller.setpoint_range
         if not (math.isfinite(value) and low <= value <= high):
             self.rejected_setpoints += 1
-            self._setpoint_problem = (f'rejected set point {value} on {self._setpoint_topic} '
-                                      f'(accepted: finite, in [{low}, {high}])')
-            self.get_logger().warn(self._setpoint_problem + '; previous set point kept',
-                                   throttle_duration_sec=_WARN_PERIOD)
+            self._report_setpoint(f'rejected set point {value} on {self._setpoint_topic} '
+                                  f'(accepted: finite, in [{low}, {high}])', '; previous kept')
             return
-        self._setpoint_problem = ''
-        self.setpoint = float(wrap_angle(value)) if self.controller.controller.wrap_output \
-            else value
+        self._setpoint_problem = ('', -math.inf)
+        if self.controller.controller.wrap_output:
+            wrapped = float(wrap_angle(value))
+            if abs(value) > 2.0 * math.pi:
+                self._report_setpoint(f'heading set point {value} rad is more than 2 pi '
+                                      f'(degrees typed as radians?): wrapped to {wrapped:.4f} rad',
+                                      '')
+            value = wrapped
+        self.setpoint, self.setpoint_source = value, 'topic'
         self._maybe_step_lockstep()
 
+    def _report_setpoint(self, problem: str, suffix: str) -> None:
+        self._setpoint_problem = (problem, time.monotonic())
+        self.get_logger().warn(problem + suffix, throttle_duration_sec=_WARN_PERIOD)
+
     def _on_actuators(self, message: JointState) -> None:
+        stamp = conversions.nanoseconds(message.header.stamp)
+        if self.lockstep and stamp == self._gates[qos.ACTUATORS_TOPIC].newest:
+            return  # a repeat of the instant the plant is waiting on
         try:
-            self._actuators = conversions.actuator_values(message)
+            values = conversions.actuator_values(message)
+            rudder, stern_plane, thrust = values
+            self._check_plausible(VehicleState(rudder=rudder, stern_plane=stern_plane,
+                                               thrust=thrust))
         except ValueError as error:
             self._reject_state(qos.ACTUATORS_TOPIC, error)
             return
-        self._actuator_stamp = conversions.nanoseconds(message.header.stamp)
+        if self._admit(qos.ACTUATORS_TOPIC, stamp) is None:
+            return
+        self._actuators = values
+        self._actuator_stamp = stamp
         self._update_state()
 
     def _on_odom(self, message: Odometry) -> None:
         stamp = conversions.nanoseconds(message.header.stamp)
-        if self.lockstep and stamp == self._odom_stamp:
+        if self.lockstep and stamp == self._gates[qos.ODOM_TOPIC].newest:
             return  # a repeat of the instant the plant is waiting on
         try:
-            self._odom_state = conversions.odometry_to_state(message)
+            conversions.check_frames(message)
+            state = conversions.odometry_to_state(message)
+            self._check_plausible(state)
         except ValueError as error:
             self._reject_state(qos.ODOM_TOPIC, error)
             return
+        verdict = self._admit(qos.ODOM_TOPIC, stamp)
+        if verdict is None:
+            return
+        if verdict is Verdict.RESTART:
+            self._restart(f'state time went back from {self._state_stamp / _NANOSECONDS:.3f} s '
+                          f'to {stamp / _NANOSECONDS:.3f} s and stayed there')
+        self._odom_state = state
         self._odom_stamp = stamp
         self._update_state()
 
+    def _check_plausible(self, state: VehicleState) -> None:
+        violation = self._plausibility.violation(state)
+        if violation:
+            raise ValueError(f'implausible state: {violation}')
+
+    def _admit(self, topic: str, stamp: int) -> Optional[Verdict]:
+        """Pass ``stamp`` through the topic's gate; None (counted, reported) if dropped."""
+        now = self.get_clock().now().nanoseconds
+        verdict = self._gates[topic].admit(stamp, now, time.monotonic())
+        if verdict.accepted:
+            self._arrivals[topic] = now
+            return verdict
+        if verdict is Verdict.FUTURE:
+            self._reject_state(topic, ValueError(
+                f'stamp {stamp / _NANOSECONDS:.3f} s is {(stamp - now) / _NANOSECONDS:.3f} s '
+                'ahead of the clock'))
+        elif not self.lockstep or verdict is not Verdict.DUPLICATE:
+            self.dropped_states += 1
+            self.get_logger().warn(
+                f'dropped {topic} message ({self.dropped_states} so far): stamp '
+                f'{stamp / _NANOSECONDS:.3f} s is {verdict.value}',
+                throttle_duration_sec=_WARN_PERIOD)
+        return None
+
     def _update_state(self) -> None:
-        if self._odom_state is None:
-            return
+        if self._odom_state is None or self._actuator_stamp < 0:
+            return  # a state needs both halves
         if self.lockstep and self._odom_stamp != self._actuator_stamp:
             return  # wait for the other half of the instant
         rudder, stern_plane, thrust = self._actuators
         self._state_problem = ''
         self.state = replace(self._odom_state, rudder=rudder, stern_plane=stern_plane,
                              thrust=thrust)
-        if self._odom_stamp < self._state_stamp:
-            # Time went back (a restarted plant or simulation): start over, bumplessly
-            # from the actuator position of the new state.
-            self.controller.reset()
-            self._stepped_stamp = -1
-            self.get_logger().warn(
-                f'state time went back from {self._state_stamp / _NANOSECONDS:.3f} s to '
-                f'{self._odom_stamp / _NANOSECONDS:.3f} s: controller reset')
+        if self._first_state_steady is None:
+            self._first_state_steady = time.monotonic()
         self._state_stamp = self._odom_stamp
         self._maybe_step_lockstep()
 
-    def _on_time_jump(self, jump: TimeJump) -> None:
+    def _restart(self, why: str) -> None:
+        # A restarted plant: start over, bumplessly from the actuator of the new state.
+        self.restarts += 1
         self.controller.reset()
+        self._guard.reset()
+        self._stepped_stamp = -1
+        self.get_logger().warn(f'{why}: plant restarted, controller reset')
+
+    def _on_time_jump(self, jump: TimeJump) -> None:
+        back = -jump.delta.nanoseconds / _NANOSECONDS
+        gates = self._gates.values()
+        if not all(gate.reset_allowed(time.monotonic()) for gate in gates):
+            self.get_logger().warn(f'clock went back by {back:.3f} s: reset rate-limited '
+                                   f'(one per {self._rules.reset_interval} s)')
+            return
+        for gate in gates:
+            gate.restarted(None, time.monotonic())
+        self._restart(f'clock went back by {back:.3f} s')
         self.state = self._odom_state = None
-        self._odom_stamp = self._actuator_stamp = self._stepped_stamp = -1
+        self._odom_stamp = self._actuator_stamp = -1
         self._state_stamp = 0
-        self.get_logger().warn(
-            f'clock went back by {-jump.delta.nanoseconds / _NANOSECONDS:.3f} s: controller '
-            'reset, waiting for a new state')
+        self.get_logger().warn('waiting for a new state')
 
     def _maybe_step_lockstep(self) -> None:
         if (self.lockstep and self.state is not None and self.setpoint is not None
@@ -380,11 +569,49 @@ class ControllerNode(Node):
         self.get_logger().warn(self._state_problem + '; previous state kept',
                                throttle_duration_sec=_WARN_PERIOD)
 
+    def _build_checks(self, params: Mapping) -> None:
+        self._plausibility = PlausibilityBounds.from_params(params)
+        # Lockstep stamps are sim time on a wall-clock node: no future check there.
+        self._rules = StampRules.from_params(params, stamps_on_receiver_clock=not self.lockstep)
+        gates = getattr(self, '_gates', None)
+        self._gates = {topic: StampGate(self._rules) for topic in (qos.ODOM_TOPIC,
+                                                                   qos.ACTUATORS_TOPIC)}
+        for topic, gate in (gates or {}).items():
+            self._gates[topic].newest = gate.newest
+        last = getattr(getattr(self, '_guard', None), 'last', None)
+        self._guard = SlewGuard(params['limits.input_min'], params['limits.input_max'],
+                                params['limits.input_rate_max'])
+        self._guard.reset(last)
+
+    def _check_change(self, params: Mapping) -> None:
+        check_controller_params(self.axis, params)
+        low, high = params.get('setpoint.min', -math.inf), params.get('setpoint.max', math.inf)
+        if self.setpoint is not None and not low <= self.setpoint <= high:
+            raise ValueError(f'the set point in force, {self.setpoint}, lies outside the new '
+                             f'[setpoint.min, setpoint.max] = [{low}, {high}]: publish a set '
+                             'point inside it first')
+        if self._envelope is not None and self.state is not None:
+            reason = self._envelope(params, self.state, False)
+            if reason:
+                raise ValueError(f'the vehicle would be outside the new envelope ({reason})')
+
+    def _refuse_clock_change(self, parameters) -> SetParametersResult:
+        for parameter in parameters:
+            if parameter.name == 'use_sim_time' and \
+                    parameter.value != self.get_parameter('use_sim_time').value:
+                return SetParametersResult(
+                    successful=False,
+                    reason='use_sim_time cannot change while the controller runs (its timer and '
+                           'state stamps are on the node clock): restart it with '
+                           f'-p use_sim_time:={str(parameter.value).lower()}')
+        return SetParametersResult(successful=True)
+
     def _rebuild(self, params: Dict) -> None:
         previous = self.controller.controller.previous_input
         controller = build_axis_controller(self.axis, params)
         controller.reset(previous)
         self.controller = controller
+        self._build_checks(params)
         self.get_logger().info('parameters changed: controller rebuilt (bumpless)')
 
 

@@ -87,6 +87,14 @@ def state_to_odometry(state: VehicleState, stamp: Time,
     return message
 
 
+def check_frames(message: Odometry) -> None:
+    """Raise ValueError unless ``message`` is the pose of ``base_link`` in ``odom`` (REP 105)."""
+    frames_in = (message.header.frame_id, message.child_frame_id)
+    if frames_in != (ODOM_FRAME, BASE_FRAME):
+        raise ValueError(f'odometry frames (frame_id, child_frame_id) = {frames_in}, expected '
+                         f'{(ODOM_FRAME, BASE_FRAME)}')
+
+
 def odometry_to_state(message: Odometry,
                       actuators: Tuple[float, float, float] = (0.0, 0.0, 0.0)) -> VehicleState:
     """

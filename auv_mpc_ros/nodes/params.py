@@ -87,6 +87,33 @@ _UNDESCRIBED = 'see config/auv_mpc.yaml'
 _LOCKSTEP = 'sim-time lockstep: step on each control instant published by the plant ' \
     '(controllers step on odometry arrival instead of their timer)'
 
+#: The state checks of core/state_integrity.py, shared by every node ("/**"); the controllers
+#: use them.
+_STATE_INTEGRITY_SPECS: Dict[str, ParamSpec] = {
+    'plausibility.position_max': ParamSpec(float, 'largest plausible |north|, |east| (m)',
+                                           1.0, 1e9),
+    'plausibility.depth_min': ParamSpec(float, 'shallowest plausible depth (m, negative: above '
+                                        'the surface)', -1e3, 0.0),
+    'plausibility.depth_max': ParamSpec(float, 'deepest plausible depth (m)', 1.0, 1e5),
+    'plausibility.speed_max': ParamSpec(float, 'largest plausible |u| (m/s)', 0.1, 100.0),
+    'plausibility.cross_speed_max': ParamSpec(float, 'largest plausible |v|, |w| (m/s)',
+                                              0.1, 100.0),
+    'plausibility.rate_max': ParamSpec(float, 'largest plausible |p|, |q|, |r| (rad/s)',
+                                       0.1, 100.0),
+    'plausibility.fin_max': ParamSpec(float, 'largest plausible fin position (rad)', 0.01,
+                                      math.pi),
+    'plausibility.thrust_min': ParamSpec(float, 'lowest plausible thrust (N)', -1e4, 0.0),
+    'plausibility.thrust_max': ParamSpec(float, 'highest plausible thrust (N)', 0.01, 1e4),
+    'state_integrity.future_tolerance': ParamSpec(float, 'seconds a state stamp may lead the '
+                                                  "controller's clock", 0.0, 3600.0),
+    'state_integrity.restart_jump': ParamSpec(float, 'smallest backward stamp jump that may be '
+                                              'a restarted plant (s)', 0.0, 1e6),
+    'state_integrity.restart_messages': ParamSpec(int, 'consecutive states on the earlier '
+                                                  'timeline that confirm a restart', 1, 1000),
+    'state_integrity.reset_interval': ParamSpec(float, 'least steady time between two '
+                                                'controller resets (s)', 0.0, 3600.0),
+}
+
 PLANT_SPECS: Dict[str, ParamSpec] = {
     'plant': _ro(str, 'plant model: linear (the paper decoupled models) or remus100 (6-DOF)'),
     'integration_step': _ro(float, 'fixed integration step (s)', 1e-4, 0.2),
@@ -122,6 +149,15 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
                          'instant (speed, steering, depth)'),
     'diagnostics_period': _ro(float, 'wall time between two /diagnostics statuses of the '
                               'plant (s)', 0.01, 3600.0),
+    'command_stale_periods': ParamSpec(float, 'control periods without a command on an '
+                                       'actuator before the vehicle failsafe', 1.0, 1e6),
+    'vehicle_failsafe.thrust': ParamSpec(float, 'thrust of the vehicle failsafe (N)',
+                                         -100.0, 100.0),
+    'vehicle_failsafe.rudder': ParamSpec(float, 'rudder of the vehicle failsafe (rad)',
+                                         -1.0, 1.0),
+    'vehicle_failsafe.stern_plane': ParamSpec(float, 'stern plane of the vehicle failsafe '
+                                              '(rad; negative = rise)', -1.0, 1.0),
+    **_STATE_INTEGRITY_SPECS,
 }
 
 _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
@@ -140,6 +176,11 @@ _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
     'lockstep': _ro(bool, _LOCKSTEP),
     'failsafe.stale_periods': ParamSpec(float, 'control periods without a valid state '
                                         'before the failsafe command', 1.0, 1000.0),
+    'failsafe.hold_periods': ParamSpec(float, 'control periods without a valid state before '
+                                       'the last command is held', 1.0, 1000.0),
+    'failsafe.setpoint_wait': ParamSpec(float, 'steady seconds with a state but no set point '
+                                        'before the current output is held', 0.0, 3600.0),
+    **_STATE_INTEGRITY_SPECS,
 }
 #: Controller parameters a params file may leave out (the core then does without).
 _OPTIONAL_SPECS: Dict[str, ParamSpec] = {

@@ -49,6 +49,9 @@ def reliable(depth: int, durability=DurabilityPolicy.VOLATILE) -> QoSProfile:
 STATE_QOS = reliable(10)
 #: Set points: latched (a late subscriber still gets the last one).
 SETPOINT_QOS = reliable(1, DurabilityPolicy.TRANSIENT_LOCAL)
+#: The controllers' second set-point subscription: matches volatile publishers too
+#: (``ros2 topic pub`` defaults to volatile, which a transient-local subscription refuses).
+SETPOINT_VOLATILE_QOS = reliable(1)
 #: Actuator commands: reliable, only the newest matters.
 COMMAND_QOS = reliable(1)
 #: /clock: reliable publisher, compatible with rclpy's best-effort TimeSource subscription.
