@@ -36,7 +36,6 @@ resumes control bumplessly.  Every command published keeps the input rate
 limit.  A step never raises out of a callback.
 """
 
-import collections
 from dataclasses import replace
 import enum
 import functools
@@ -196,15 +195,16 @@ class ControllerNode(Node):
         self._stepped_stamp = -1
         self._state_stamp = 0
         self._first_state_steady: Optional[float] = None
-        self._recent_setpoints = collections.deque(maxlen=8)
+        self._last_setpoint_sample = ('', None)
         # The set-point subscriptions come first: when a set point and a state are ready
         # together the executor delivers them in creation order, set point first.  The
         # latched one gets a transient-local publisher's history; the volatile one also
         # matches volatile publishers (`ros2 topic pub`); a sample both deliver counts once.
         self._setpoint_topic = self.create_subscription(
-            Float64, qos.SETPOINT_TOPICS[axis], self._on_setpoint_message,
+            Float64, qos.SETPOINT_TOPICS[axis], functools.partial(self._on_setpoint_sample, 0),
             qos.SETPOINT_QOS).topic_name
-        self.create_subscription(Float64, qos.SETPOINT_TOPICS[axis], self._on_setpoint_message,
+        self.create_subscription(Float64, qos.SETPOINT_TOPICS[axis],
+                                 functools.partial(self._on_setpoint_sample, 1),
                                  qos.SETPOINT_VOLATILE_QOS)
         self.create_subscription(JointState, qos.ACTUATORS_TOPIC,
                                  self._on_actuators, qos.STATE_QOS)
@@ -427,11 +427,14 @@ class ControllerNode(Node):
                                     throttle_duration_sec=_WARN_PERIOD)
             self._publish_diagnostics(DiagnosticStatus.ERROR, f'control step failed: {error}')
 
-    def _on_setpoint_message(self, message: Float64, info) -> None:
-        key = (info['source_timestamp'], info['publication_sequence_number'])
-        if key in self._recent_setpoints:
-            return  # the same sample on the other set-point subscription
-        self._recent_setpoints.append(key)
+    def _on_setpoint_sample(self, subscription: int, message: Float64) -> None:
+        # A transient-local publisher reaches both subscriptions: the value just taken from
+        # the other one, arriving again, is that sample (and skipping it changes nothing).
+        value, previous = message.data.hex(), self._last_setpoint_sample
+        self._last_setpoint_sample = (value, subscription)
+        if previous[0] == value and previous[1] != subscription:
+            self._last_setpoint_sample = ('', None)
+            return
         self._on_setpoint(message)
 
     def _on_setpoint(self, message: Float64) -> None:

@@ -30,7 +30,11 @@ Bad commands never reach the integrator: a NaN/inf command is ignored (the
 actuator holds its last command), an out-of-range one is saturated by the
 actuator model; both are counted, logged (throttled) and reported in the
 plant's own ``/diagnostics`` status every ``diagnostics_period`` s (WARN while
-they keep coming, ERROR once the plant has stopped).
+they keep coming, ERROR once the plant has stopped).  A lost autopilot is the
+vehicle's business too: once an actuator has had a command, more than
+``command_stale_periods`` control periods of plant time without one put the
+vehicle in its own failsafe (``vehicle_failsafe.*``: thrust zero, fins to the
+rise position) with an ERROR status, until every actuator is commanded again.
 """
 
 from dataclasses import replace
@@ -38,7 +42,7 @@ import functools
 import math
 import sys
 import time
-from typing import Callable, List, Mapping, Optional
+from typing import Callable, Dict, List, Mapping, Optional, Tuple
 
 from auv_mpc_ros.core.actuators import ActuatorLimits
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, node_name
@@ -58,6 +62,7 @@ from std_msgs.msg import Float64
 
 _NANOSECONDS = 1_000_000_000
 _WARN_PERIOD = 5.0  # s between repeated warnings
+_WAIT_REPORT = 1.0  # wall s a lockstep instant may wait for commands before a warning
 
 
 def check_plant_params(params: Mapping, speed_params: Optional[Mapping] = None):
@@ -79,7 +84,22 @@ def check_plant_params(params: Mapping, speed_params: Optional[Mapping] = None):
     if unknown:
         raise ValueError(f"parameter 'lockstep_axes': unknown axes {unknown}; "
                          f'choose from {list(AXES)}')
+    ranges = command_ranges(params)
+    for axis, field in COMMAND_FIELDS.items():
+        low, high = ranges[axis]
+        value = params[f'vehicle_failsafe.{field}']
+        if not low <= value <= high:
+            raise ValueError(f"parameter 'vehicle_failsafe.{field}' ({value}) must lie within "
+                             f'the actuator range [{low}, {high}]')
     return plant
+
+
+def command_ranges(params: Mapping) -> Dict[str, Tuple[float, float]]:
+    """Return the actuator range of each axis (N or rad) from the ``actuators.*`` parameters."""
+    limits = ActuatorLimits.from_params(params)
+    return {'speed': (limits.thrust_min, limits.thrust_max),
+            'steering': (-limits.fin_max, limits.fin_max),
+            'depth': (-limits.fin_max, limits.fin_max)}
 
 
 class PlantSimulator(Node):
@@ -115,11 +135,14 @@ class PlantSimulator(Node):
         self.rejected_commands = 0
         self.saturated_commands = 0
         self._reported = (0, 0)
-        limits = ActuatorLimits.from_params(self.params)
         #: Actuator range of each axis (N or rad): commands outside it are saturated.
-        self.command_ranges = {'speed': (limits.thrust_min, limits.thrust_max),
-                               'steering': (-limits.fin_max, limits.fin_max),
-                               'depth': (-limits.fin_max, limits.fin_max)}
+        self.command_ranges = command_ranges(self.params)
+        #: Plant time (s) of the last finite command of each axis (None: none yet).
+        self.command_times: Dict[str, Optional[float]] = dict.fromkeys(AXES)
+        #: Axes whose commands are stale: the vehicle failsafe is on while not empty.
+        self.stale_axes: List[str] = []
+        self.vehicle_failsafe = Commands(**{
+            field: self.params[f'vehicle_failsafe.{field}'] for field in COMMAND_FIELDS.values()})
         self.instant = 0
         #: True and measured state of the current lockstep instant.
         self.instant_state = self.instant_measured = None
@@ -140,6 +163,7 @@ class PlantSimulator(Node):
             self.create_subscription(Float64, qos.COMMAND_TOPICS[axis],
                                      functools.partial(self._on_command, axis), qos.COMMAND_QOS)
         self._waiting = set()
+        self._wait_reported = False
         self._instant_messages = ()
         self._instant_started = self._last_sent = 0.0
         #: True once the plant has failed (diverged): it no longer steps or publishes.
@@ -177,10 +201,14 @@ class PlantSimulator(Node):
                                      'out-of-range commands saturated')) if new > old]
         self._reported = counts
         level, message = (DiagnosticStatus.ERROR, self._stop_reason) if self.stopped else \
+            (DiagnosticStatus.ERROR, self._failsafe_reason()) if self.stale_axes else \
             (DiagnosticStatus.WARN, '; '.join(news)) if news else (DiagnosticStatus.OK, 'running')
         values = {'plant': self.params['plant'], 'time_s': f'{self.plant.time:.3f}',
                   'stopped': str(self.stopped), 'rejected_commands': str(counts[0]),
-                  'saturated_commands': str(counts[1])}
+                  'saturated_commands': str(counts[1]),
+                  'vehicle_failsafe': str(bool(self.stale_axes)),
+                  'stale_commands': ','.join(self.stale_axes),
+                  'waiting_for': ','.join(sorted(self._waiting))}
         status = DiagnosticStatus(
             level=level, name=self.get_fully_qualified_name(), message=message,
             hardware_id=self.get_namespace().strip('/') or qos.NAMESPACE,
@@ -203,12 +231,41 @@ class PlantSimulator(Node):
             conversions.state_to_odometry(measured, stamp, **self._variances))
         self._actuator_publisher.publish(conversions.actuators_message(measured, stamp))
 
+    def applied_commands(self) -> Commands:
+        """
+        Return the commands the actuators get now: the held ones, or the vehicle failsafe.
+
+        The failsafe while any actuator that has been commanded has had no finite
+        command for more than ``command_stale_periods`` control periods of plant time.
+        """
+        stale_after = self.params['command_stale_periods'] * self.control_period
+        now = self.plant.time
+        stale = [axis for axis, t in self.command_times.items()
+                 if t is not None and now - t > stale_after]
+        if stale != self.stale_axes:
+            was = self.stale_axes
+            self.stale_axes = stale
+            if stale:
+                self.get_logger().error(self._failsafe_reason())
+            elif was:
+                self.get_logger().info('every actuator commanded again: vehicle failsafe over')
+            self.publish_diagnostics()
+        return self.vehicle_failsafe if stale else self.commands
+
+    def _failsafe_reason(self) -> str:
+        stale_after = self.params['command_stale_periods'] * self.control_period
+        topics = [qos.COMMAND_TOPICS[axis] for axis in self.stale_axes]
+        failsafe = ', '.join(f'{field} {getattr(self.vehicle_failsafe, field)}'
+                             for field in COMMAND_FIELDS.values())
+        return (f'no command on {topics} for more than {stale_after:.2f} s at t = '
+                f'{self.plant.time:.3f} s: vehicle failsafe ({failsafe})')
+
     def step(self) -> None:
         """Real-time tick: integrate one publish period with the held commands, publish."""
         if self.stopped:
             return
         try:
-            self.plant.step(self.commands, self.tick)
+            self.plant.step(self.applied_commands(), self.tick)
         except Exception as error:  # noqa: B902 - a diverged plant stops, the node lives on
             self._stop(error)
             return
@@ -227,6 +284,7 @@ class PlantSimulator(Node):
             conversions.actuators_message(measured, stamp))
         self._waiting = set(self.params['lockstep_axes'])
         self._instant_started = time.monotonic()
+        self._wait_reported = False
         self._send_instant()
 
     def _send_instant(self) -> None:
@@ -238,7 +296,7 @@ class PlantSimulator(Node):
 
     def _advance(self) -> None:
         try:
-            self.plant.step(self.commands, self.control_period)
+            self.plant.step(self.applied_commands(), self.control_period)
         except Exception as error:  # noqa: B902 - a diverged plant stops, the node lives on
             self._stop(error)
             return
@@ -268,7 +326,14 @@ class PlantSimulator(Node):
                 throttle_duration_sec=_WARN_PERIOD)
             self._waiting = set()
             self._advance()
-        elif now - self._last_sent >= self.tick:
+            return
+        if not self._wait_reported and now - self._instant_started > _WAIT_REPORT:
+            self._wait_reported = True
+            self.get_logger().warn(
+                f'lockstep: waiting for the command of {sorted(self._waiting)} at t = '
+                f'{self.plant.time:.3f} s (advancing without it after {self._timeout} s)',
+                throttle_duration_sec=_WARN_PERIOD)
+        if now - self._last_sent >= self.tick:
             self._send_instant()
 
     def _on_command(self, axis: str, message: Float64) -> None:
@@ -287,6 +352,7 @@ class PlantSimulator(Node):
                     'saturated by the actuator', throttle_duration_sec=_WARN_PERIOD)
             # The actuator model saturates it (the same plant as the headless simulator).
             self.commands = replace(self.commands, **{COMMAND_FIELDS[axis]: value})
+            self.command_times[axis] = self.plant.time
         if axis in self._waiting:
             self._waiting.discard(axis)
             if not self._waiting:
