@@ -95,11 +95,19 @@ def test_form_drag_and_fin_scale_switches():
     assert form.surge_drag_coefficient() == pytest.approx(-6.11, abs=0.005)
     assert dict(zip(EQUATION_FIELDS, form.to_array()))['X_uu'] == form.surge_drag_coefficient()
     assert form.trim_thrust(1.54) == pytest.approx(16.1, abs=0.05)  # issue 8: 16.1 N needed
-    half = replace(Remus100Parameters(), fin_lift_scale=0.5)
-    for name, scaled, value in zip(EQUATION_FIELDS, half.to_array(),
-                                   Remus100Parameters().to_array()):
-        factor = 0.5 if name in ('Y_uudr', 'Z_uuds', 'M_uuds', 'N_uudr') else 1.0
-        assert scaled == factor * value, name
+    half = dict(zip(EQUATION_FIELDS, replace(Remus100Parameters(),
+                                             fin_lift_scale=0.5).to_array()))
+    full = dict(zip(EQUATION_FIELDS, Remus100Parameters().to_array()))
+    for name in ('Y_uudr', 'Z_uuds', 'M_uuds', 'N_uudr'):
+        assert half[name] == 0.5 * full[name]
+    # Prestero's fin parts (fin lift 9.64 kg/m at x_fin = -0.638 m) are halved too.
+    assert half['Z_uw'] == pytest.approx(-28.6 + 0.5 * 9.64)
+    assert half['M_uw'] == pytest.approx(24.0 + 0.5 * 6.15)
+    assert half['M_uq'] == pytest.approx(-2.0 + 0.5 * 6.15 ** 2 / 9.64)
+    assert half['N_ur'] == pytest.approx(-2.0 + 0.5 * 6.15 ** 2 / 9.64)
+    assert half['Y_ur'] == pytest.approx(5.22 - 0.5 * 6.15)
+    for name in ('X_uu', 'M_qq', 'N_rr', 'Y_vv', 'X_wq', 'M_rp'):
+        assert half[name] == full[name]
 
 
 def test_nomunk_file_has_the_second_implementations_numbers():

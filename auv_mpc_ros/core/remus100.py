@@ -144,7 +144,8 @@ class Remus100Parameters:
         True, "Prestero's combined coefficients include the added-mass Coriolis (Munk) "
         'terms; false removes them (X_wq = Z_wdot, ..., M_uw Munk part -(Z_wdot - X_udot))')
     fin_lift_scale: float = _vehicle(
-        1.0, '-', 'factor on the fin control derivatives Y_uudr, Z_uuds, M_uuds, N_uudr')
+        1.0, '-', 'factor on the fin lift: the control derivatives Y_uudr... and the fin '
+        "parts of Prestero's combined Y_uv, Y_ur, N_uv, N_ur, Z_uw, Z_uq, M_uw, M_uq")
     hull_drag: str = _switch(
         'prestero', 'surge drag: prestero (X_uu u|u|) or form (-1/2 rho S C_D u|u|)')
     water_density: float = _vehicle(1026.0, 'kg/m^3', 'sea water (Fossen 2021)')
@@ -207,8 +208,9 @@ class Remus100Parameters:
             for name, part in _added_mass_parts(self).items():
                 values[name] -= part
         if self.fin_lift_scale != 1.0:
-            for name in ('Y_uudr', 'Z_uuds', 'M_uuds', 'N_uudr'):
-                values[name] *= self.fin_lift_scale
+            change = self.fin_lift_scale - 1.0
+            for name, part in _fin_parts(self).items():
+                values[name] += change * part
         values['X_uu'] = self.surge_drag_coefficient()
         return np.array([values[name] for name in EQUATION_FIELDS], dtype=float)
 
@@ -289,6 +291,22 @@ def _added_mass_parts(p: Remus100Parameters) -> Dict[str, float]:
         'M_rp': p.K_pdot - p.N_rdot,
         'N_uv': -(p.X_udot - p.Y_vdot), 'N_ur': p.Y_rdot, 'N_wp': p.Z_qdot,
         'N_pq': -(p.K_pdot - p.M_qdot)}
+
+
+def _fin_parts(p: Remus100Parameters) -> Dict[str, float]:
+    """
+    Fin parts of the coefficients, from the fin lift ``L = Y_uudr`` and arm ``x_fin``.
+
+    Prestero's fin terms: ``Y_uvf = -L``, ``Y_urf = -L x_fin = -N_uudr``,
+    ``N_urf = -L x_fin^2``, and the same for the stern planes; ``fin_lift_scale``
+    scales them all, so a weaker fin also damps less.
+    """
+    parts = {'Y_uudr': p.Y_uudr, 'N_uudr': p.N_uudr, 'Z_uuds': p.Z_uuds, 'M_uuds': p.M_uuds,
+             'Y_uv': -p.Y_uudr, 'Y_ur': -p.N_uudr, 'N_uv': -p.N_uudr,
+             'Z_uw': p.Z_uuds, 'Z_uq': p.M_uuds, 'M_uw': p.M_uuds}
+    parts['N_ur'] = -p.N_uudr ** 2 / p.Y_uudr if p.Y_uudr != 0.0 else 0.0
+    parts['M_uq'] = p.M_uuds ** 2 / p.Z_uuds if p.Z_uuds != 0.0 else 0.0
+    return parts
 
 
 def parameter_table(parameters: Remus100Parameters = Remus100Parameters()) -> str:

@@ -62,7 +62,7 @@ parameters:
   N_vdot: {value: 1.93, unit: kg m, source: 'Prestero 2001, REMUS coefficient summary'}
   N_rdot: {value: -4.88, unit: kg m^2/rad, source: 'Prestero 2001, REMUS coefficient summary'}
   added_mass_coriolis: {value: false, unit: '-', source: 'second implementation: no Munk moment'}
-  fin_lift_scale: {value: 0.5, unit: '-', source: 'second implementation: fins 0.5 as effective'}
+  fin_lift_scale: {value: 0.5, unit: '-', source: 'second implementation: fin lift and moment x 0.5 (control and damping)'}
   hull_drag: {value: form, unit: '-', source: 'second implementation: form drag'}
   water_density: {value: 1026.0, unit: kg/m^3, source: sea water (Fossen 2021)}
   frontal_area: {value: 0.02835, unit: m^2, source: 'pi d^2 / 4 with d = 0.19 m (hull_drag: form)'}

@@ -60,7 +60,7 @@ parameters:
   N_vdot: {value: 1.93, unit: kg m, source: 'Prestero 2001, REMUS coefficient summary'}
   N_rdot: {value: -4.88, unit: kg m^2/rad, source: 'Prestero 2001, REMUS coefficient summary'}
   added_mass_coriolis: {value: true, unit: '-', source: 'Prestero''s combined coefficients include the added-mass Coriolis (Munk) terms; false removes them (X_wq = Z_wdot, ..., M_uw Munk part -(Z_wdot - X_udot))'}
-  fin_lift_scale: {value: 1.0, unit: '-', source: 'factor on the fin control derivatives Y_uudr, Z_uuds, M_uuds, N_uudr'}
+  fin_lift_scale: {value: 1.0, unit: '-', source: 'factor on the fin lift: the control derivatives Y_uudr... and the fin parts of Prestero''s combined Y_uv, Y_ur, N_uv, N_ur, Z_uw, Z_uq, M_uw, M_uq'}
   hull_drag: {value: prestero, unit: '-', source: 'surge drag: prestero (X_uu u|u|) or form (-1/2 rho S C_D u|u|)'}
   water_density: {value: 1026.0, unit: kg/m^3, source: sea water (Fossen 2021)}
   frontal_area: {value: 0.02835, unit: m^2, source: 'pi d^2 / 4 with d = 0.19 m (hull_drag: form)'}
