@@ -28,7 +28,7 @@ EXECUTABLES = {
     'speed_controller': 'auv_mpc_ros.nodes.controller_node:main_speed',
     'steering_controller': 'auv_mpc_ros.nodes.controller_node:main_steering',
     'depth_controller': 'auv_mpc_ros.nodes.controller_node:main_depth',
-    'auv_mpc_launch': 'auv_mpc_ros.launcher:main',
+    'auv_mpc_launch': 'auv_mpc_ros.launcher.cli:main',
     'auv_mpc_setpoint': 'auv_mpc_ros.setpoint_cli:main',
     'auv_mpc_sim': 'auv_mpc_ros.sim_cli:main',
     'auv_mpc_design': 'auv_mpc_ros.design_cli:main',

@@ -39,7 +39,7 @@ from auv_mpc_ros.core.controller import StepResult, StepStatus
 from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.scenarios import load_scenario
-from auv_mpc_ros.core.simulation import initial_state, run_scenario, simulate
+from auv_mpc_ros.core.simulation import run_scenario, simulate, start_state
 from auv_mpc_ros.core.vehicle import Commands, VehicleState
 import numpy as np
 
@@ -90,7 +90,7 @@ def plant_time(params, plant_name, trajectory):
     """Wall time (s) of replaying the logged commands on a fresh plant (step + measure)."""
     plant_params = dict(params['plant_simulator'], plant=plant_name)
     plant = make_plant(plant_params, params['speed_controller'])
-    plant.reset(initial_state(plant, trajectory.scenario))
+    plant.reset(start_state(plant, trajectory.scenario))
     commands = [Commands(*row) for row in trajectory.commands.tolist()]
     period = trajectory.control_period
     start = time.perf_counter()

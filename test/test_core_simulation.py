@@ -23,7 +23,7 @@ from auv_mpc_ros.core.linear_plant import LinearPlant
 from auv_mpc_ros.core.metrics import exercised_axes, params_limits, trajectory_metrics
 from auv_mpc_ros.core.scenarios import load_scenario
 from auv_mpc_ros.core.simulation import (
-    build_closed_loop, control_steps, initial_state, run_scenario, simulate)
+    build_closed_loop, control_steps, run_scenario, simulate, start_state)
 from auv_mpc_ros.core.vehicle import Commands, STATE_FIELDS, VehicleState
 import numpy as np
 import pytest
@@ -139,9 +139,9 @@ def test_same_seed_gives_bitwise_identical_trajectories(plant_name):
     assert not np.array_equal(runs[0].measured, runs[0].state)
 
 
-def test_initial_state_is_trimmed():
+def test_start_state_is_trimmed():
     plant, _, _ = build_closed_loop(PARAMS, 'linear')
-    state = initial_state(plant, load_scenario('paper-heading-step', 'linear'))
+    state = start_state(plant, load_scenario('paper-heading-step', 'linear'))
     assert (state.u, state.down, state.yaw) == (1.54, 0.0, 0.0)
     assert state.thrust == pytest.approx(plant.trim_thrust(1.54))
 

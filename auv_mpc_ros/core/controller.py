@@ -41,15 +41,13 @@ from scipy.linalg import solve_triangular
 
 from .design import design_discrete, discrete_prediction, MpcDesign
 from .frames import wrap_angle
-from .models import LinearModel
+from .models import IMPLAUSIBLE, LinearModel
 
 #: DAQP's "infinite" bound.
 _INFINITY = 1e30
 #: Constraint violation (in the constraint's units) tolerated before solving the QP.
 _FEASIBILITY_TOLERANCE = 1e-9
 _DAQP_OPTIMAL = 1
-#: Measurements and set points beyond this magnitude are rejected as implausible.
-_IMPLAUSIBLE = 1e100
 
 
 @dataclass(frozen=True)
@@ -315,8 +313,8 @@ class Controller:
             self._previous_input = min(max(fallback, limits.lower), limits.upper)
         u_prev = self._previous_input
         # NaN and inf fail these comparisons too; below 1e100 nothing downstream can overflow.
-        if state.shape != (self.model.n_states,) or not np.abs(state).max() < _IMPLAUSIBLE \
-                or not abs(setpoint) < _IMPLAUSIBLE:
+        if state.shape != (self.model.n_states,) or not np.abs(state).max() < IMPLAUSIBLE \
+                or not abs(setpoint) < IMPLAUSIBLE:
             return StepResult(u_prev, StepStatus.FALLBACK, solve_time=time.perf_counter() - start,
                               message='non-finite or implausible state or set point: input held')
         context = self._context

@@ -28,10 +28,7 @@ import numpy as np
 from scipy.linalg import solve_discrete_are
 
 from .frames import wrap_angle
-from .models import LinearModel
-
-#: Measurements beyond this magnitude restart the filter (no physical state is near it).
-_ABSURD = 1e100
+from .models import IMPLAUSIBLE, LinearModel
 
 
 class DisturbanceKalmanFilter:
@@ -100,7 +97,7 @@ class DisturbanceKalmanFilter:
         the estimates after it.  Non-finite measurements must not reach the filter.
         """
         n, estimate = self._n, self._estimate
-        if max(map(abs, measured)) > _ABSURD:
+        if max(map(abs, measured)) > IMPLAUSIBLE:
             self._estimate = None
             return np.array(measured, dtype=float)
         if estimate is None or previous_input is None:

@@ -28,6 +28,9 @@ from scipy.linalg import expm
 
 #: Nominal surge speed of the paper's linearisation (m/s), REMUS 100 at 3 knots.
 NOMINAL_SPEED = 1.54
+#: Magnitude beyond which a measured value or set point is implausible (no physical state is
+#: near it): the controllers reject it and the estimators restart.
+IMPLAUSIBLE = 1e100
 
 
 def _frozen_array(value, shape_name: str, ndim: int) -> np.ndarray:

@@ -31,8 +31,9 @@ import numpy as np
 from . import frames
 from .autopilot import Autopilot, AXES, COMMAND_FIELDS, match_plant, SETPOINT_FIELDS
 from .config import load_params
-from .plants import initial_state as trimmed_state, make_plant
+from .plants import initial_state, make_plant
 from .scenarios import load_scenario, Scenario, SETPOINT_NAMES, SETPOINT_STATE_FIELDS
+from .trajectory_log import empty_log
 from .vehicle import Plant, Setpoints, STATE_FIELDS, VehicleState
 
 #: Relative tolerance for a duration to be a whole number of control periods.
@@ -138,14 +139,14 @@ def control_steps(duration: float, control_period: float) -> int:
     return n
 
 
-def initial_state(plant: Plant, scenario: Scenario) -> VehicleState:
+def start_state(plant: Plant, scenario: Scenario) -> VehicleState:
     """
     Return the state :func:`simulate` resets ``plant`` to.
 
     The scenario's initial speed, heading and depth, level, fins at zero and the
     plant's trim thrust for that speed (see :func:`auv_mpc_ros.core.plants.initial_state`).
     """
-    return trimmed_state({f'initial.{name}': getattr(scenario.initial, name)
+    return initial_state({f'initial.{name}': getattr(scenario.initial, name)
                           for name in SETPOINT_NAMES}, plant)
 
 
@@ -158,7 +159,7 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
 
     The loop, with Ts = ``autopilot.control_period`` and n = duration / Ts:
 
-    1. ``plant.reset(initial_state(plant, scenario))`` (time 0, noise re-seeded),
+    1. ``plant.reset(start_state(plant, scenario))`` (time 0, noise re-seeded),
        then ``autopilot.reset()``.
     2. For k = 0 .. n-1, at t_k = k * Ts (computed as a product, never summed):
        ``measured = plant.measure()`` (the autopilot sees it through
@@ -189,20 +190,16 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     period = autopilot.control_period
     n = control_steps(scenario.duration if duration is None else duration, period)
     times = np.arange(n) * period
-    setpoints = scenario.schedule.sample(times)
-    setpoint_rows = setpoints.tolist()
-    n_fields, n_axes = len(STATE_FIELDS), len(AXES)
-    state_log = np.empty((n, n_fields))
-    measured_log = np.empty((n, n_fields))
-    command_log = np.empty((n, n_axes))
-    status_log = np.empty((n, n_axes), dtype=np.int8)
-    solve_log = np.empty((n, n_axes))
-    active_log = np.empty((n, n_axes), dtype=np.int32)
-    slack_log = np.empty((n, n_axes))
+    log = empty_log(n)
+    log['setpoints'][:] = scenario.schedule.sample(times)
+    setpoint_rows = log['setpoints'].tolist()
+    state_log, measured_log, command_log = log['state'], log['measured'], log['commands']
+    status_log, solve_log = log['status'], log['solve_time']
+    active_log, slack_log = log['active_constraints'], log['slack']
     report_every = max(1, n // PROGRESS_REPORTS)
 
     start = wall_clock.perf_counter()
-    plant.reset(initial_state(plant, scenario))
+    plant.reset(start_state(plant, scenario))
     autopilot.reset()
     state = plant.state
     for k in range(n):
@@ -224,10 +221,7 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     wall_time = wall_clock.perf_counter() - start
     return Trajectory(
         scenario=scenario, plant_name=plant_name, control_period=period, plant_dt=plant.dt,
-        time=times, state=state_log, measured=measured_log, setpoints=setpoints,
-        commands=command_log, status=status_log, solve_time=solve_log,
-        active_constraints=active_log, slack=slack_log, final_state=state.to_array(),
-        wall_time=wall_time)
+        time=times, final_state=state.to_array(), wall_time=wall_time, **log)
 
 
 def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optional[str] = None,

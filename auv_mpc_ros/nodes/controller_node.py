@@ -45,6 +45,7 @@ from auv_mpc_ros.core.frames import wrap_angle
 from auv_mpc_ros.core.scenarios import SETPOINT_STATE_FIELDS
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.conversions import NANOSECONDS
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, run_node, \
     watch_parameters
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -55,7 +56,6 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-_NANOSECONDS = 1e9
 _WARN_PERIOD = 5.0  # s between repeated warnings
 _LEVELS = {StepStatus.UNCONSTRAINED: DiagnosticStatus.OK,
            StepStatus.CONSTRAINED: DiagnosticStatus.OK,
@@ -208,7 +208,7 @@ class ControllerNode(Node):
             return None
         # In lockstep the step runs on the state's arrival: the state is of this instant.
         age = 0.0 if self.lockstep else max(
-            0.0, (self.get_clock().now().nanoseconds - self._state_stamp) / _NANOSECONDS)
+            0.0, (self.get_clock().now().nanoseconds - self._state_stamp) / NANOSECONDS)
         failsafe, reason = self._failsafe_reason(age)
         if failsafe is not None:
             return self._command_failsafe(failsafe, reason, age)
@@ -354,8 +354,8 @@ class ControllerNode(Node):
             self.controller.reset()
             self._stepped_stamp = -1
             self.get_logger().warn(
-                f'state time went back from {self._state_stamp / _NANOSECONDS:.3f} s to '
-                f'{self._odom_stamp / _NANOSECONDS:.3f} s: controller reset')
+                f'state time went back from {self._state_stamp / NANOSECONDS:.3f} s to '
+                f'{self._odom_stamp / NANOSECONDS:.3f} s: controller reset')
         self._state_stamp = self._odom_stamp
         self._maybe_step_lockstep()
 
@@ -365,7 +365,7 @@ class ControllerNode(Node):
         self._odom_stamp = self._actuator_stamp = self._stepped_stamp = -1
         self._state_stamp = 0
         self.get_logger().warn(
-            f'clock went back by {-jump.delta.nanoseconds / _NANOSECONDS:.3f} s: controller '
+            f'clock went back by {-jump.delta.nanoseconds / NANOSECONDS:.3f} s: controller '
             'reset, waiting for a new state')
 
     def _maybe_step_lockstep(self) -> None:

@@ -37,18 +37,19 @@ BASE_FRAME = 'base_link'
 ACTUATOR_JOINTS = ('rudder', 'stern_plane', 'propeller')
 #: Largest | |q| - 1 | of an accepted orientation quaternion.
 QUATERNION_TOLERANCE = 1e-3
-_NANOSECONDS = 1_000_000_000
+#: Nanoseconds per second: ROS stamps and clocks count integer nanoseconds.
+NANOSECONDS = 1_000_000_000
 
 
 def time_message(nanoseconds: int) -> Time:
     """Return a builtin_interfaces/Time from integer nanoseconds."""
-    sec, nanosec = divmod(int(nanoseconds), _NANOSECONDS)
+    sec, nanosec = divmod(int(nanoseconds), NANOSECONDS)
     return Time(sec=sec, nanosec=nanosec)
 
 
 def nanoseconds(stamp: Time) -> int:
     """Return the integer nanoseconds of a builtin_interfaces/Time."""
-    return stamp.sec * _NANOSECONDS + stamp.nanosec
+    return stamp.sec * NANOSECONDS + stamp.nanosec
 
 
 def state_to_odometry(state: VehicleState, stamp: Time,

@@ -56,7 +56,6 @@ from rosgraph_msgs.msg import Clock as ClockMessage
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-_NANOSECONDS = 1_000_000_000
 _WARN_PERIOD = 5.0  # s between repeated warnings
 
 
@@ -218,7 +217,7 @@ class PlantSimulator(Node):
         t = self.instant * self.control_period
         for hook in self._hooks:
             hook(t)
-        stamp = conversions.time_message(round(t * _NANOSECONDS))
+        stamp = conversions.time_message(round(t * conversions.NANOSECONDS))
         self.instant_state = self.plant.state
         self.instant_measured = measured = self.plant.measure()
         self._instant_messages = (

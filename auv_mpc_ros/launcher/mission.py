@@ -1,0 +1,285 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+The launcher's mission node: it publishes the set points and logs the run.
+
+One row per control instant, in the columns of
+:mod:`auv_mpc_ros.core.trajectory_log` (as the headless simulator logs them).
+"""
+
+from dataclasses import replace
+import functools
+import math
+from typing import Optional, Sequence, Tuple
+
+from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, node_name
+from auv_mpc_ros.core.controller import StepResult, StepStatus
+from auv_mpc_ros.core.frames import wrap_angle
+from auv_mpc_ros.core.scenarios import AxisSchedule, Scenario, Schedule, SETPOINT_NAMES
+from auv_mpc_ros.core.simulation import Trajectory
+from auv_mpc_ros.core.trajectory_log import empty_log, grown, head
+from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS
+from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.controller_node import ControllerNode
+from auv_mpc_ros.nodes.conversions import NANOSECONDS
+from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+#: The mission's /diagnostics subscription: deep, three controllers report each instant.
+_DIAGNOSTICS_LOG_QOS = qos.reliable(100)
+
+
+def held_scenario(initial: Setpoints, setpoints: Setpoints, duration: float) -> Scenario:
+    """Return a scenario that holds ``setpoints`` from t = 0, starting from ``initial``."""
+    return Scenario(name='held', duration=duration, initial=initial,
+                    schedule=Schedule(*(AxisSchedule.constant(getattr(setpoints, name))
+                                        for name in SETPOINT_NAMES)),
+                    description='set points held from the command line')
+
+
+def status_line(t: float, state: np.ndarray, setpoints: np.ndarray) -> str:
+    """Format the status line: time, depth, heading, speed against their set points."""
+    value = dict(zip(STATE_FIELDS, state))
+    target = dict(zip(SETPOINT_NAMES, setpoints))
+    return (f't {t:8.1f} s | depth {value["down"]:7.2f} / {target["depth"]:6.2f} m | '
+            f'heading {math.degrees(value["yaw"]):7.2f} / {math.degrees(target["heading"]):7.2f}'
+            f' deg | speed {value["u"]:5.2f} / {target["speed"]:4.2f} m/s')
+
+
+class Mission(Node):
+    """
+    Publishes the set points of a scenario and logs the run, one row per control instant.
+
+    Row k holds t_k = k Ts, the true and measured state, the set points the
+    controllers flew (also those from another publisher), the commands held
+    over [t_k, t_k + Ts) and the controllers' step results, as
+    :func:`~auv_mpc_ros.core.simulation.simulate` logs them.  In-process in
+    lockstep, :meth:`on_instant` runs as the plant's instant hook: it logs row
+    k - 1 from the nodes themselves and publishes the set points of t_k before
+    the state of t_k goes out.  Otherwise (``from_topics``) the log is read
+    from the topics: the measured state only (``state`` = ``measured``); in
+    lockstep the commands and results from /diagnostics (stamped with their
+    instant) and the set points of t_(k+1) go out once the three statuses of
+    t_k are in, just before the plant integrates (so, across processes, a
+    set-point change may reach the controllers one period late); in real time
+    the latest commands and :meth:`publish_setpoints` is called by the
+    launcher with the elapsed time.
+
+    :param scenario: schedule, initial condition and duration.
+    :param control_period: Ts (s).
+    :param capacity: rows to preallocate (grows by doubling for open-ended runs).
+    :param lockstep: the plant runs in lockstep (one odom per instant).
+    :param from_topics: log from the topics instead of :meth:`on_instant`.
+    """
+
+    def __init__(self, scenario: Scenario, control_period: float, capacity: int,
+                 lockstep: bool = True, from_topics: bool = False,
+                 namespace: str = qos.NAMESPACE, **kwargs):
+        """Create the set-point publishers, the log and, if ``from_topics``, the subscriptions."""
+        super().__init__('mission', namespace=namespace, start_parameter_services=False,
+                         **kwargs)
+        self.scenario = scenario
+        self.control_period = control_period
+        self.lockstep = lockstep
+        self._setpoint_publishers = {
+            axis: self.create_publisher(Float64, qos.SETPOINT_TOPICS[axis], qos.SETPOINT_QOS)
+            for axis in AXES}
+        self._published: Optional[Setpoints] = None
+        # Rows never seen (a lagging subscriber loses samples) stay NaN.
+        self._log = empty_log(capacity)
+        self._answered = np.zeros((capacity, len(AXES)), dtype=bool)
+        self._time = np.arange(capacity) * control_period
+        self._published_time = -math.inf
+        self.rows = 0           # rows opened
+        self.complete = 0       # rows fully logged
+        self.final_state: Optional[np.ndarray] = None
+        self._odom_stamp = self._actuator_stamp = -1
+        self._first_stamp: Optional[int] = None
+        self._actuators = (0.0, 0.0, 0.0)
+        if from_topics:
+            self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom, qos.STATE_QOS)
+            self.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
+                                     qos.STATE_QOS)
+            if not lockstep:
+                for j, axis in enumerate(AXES):
+                    self.create_subscription(
+                        Float64, qos.COMMAND_TOPICS[axis],
+                        functools.partial(self._on_command, j), qos.COMMAND_QOS)
+            self.create_subscription(DiagnosticArray, qos.DIAGNOSTICS_TOPIC,
+                                     self._on_diagnostics, _DIAGNOSTICS_LOG_QOS)
+        # /diagnostics is global: only the controllers of this namespace count.
+        prefix = self.get_namespace().rstrip('/')
+        self._axis_of = {f'{prefix}/{node_name(axis)}': j for j, axis in enumerate(AXES)}
+        self.publish_setpoints(0.0)
+
+    def publish_setpoints(self, t: float) -> None:
+        """Publish the scheduled set points of ``t`` (s) that changed; never back in time."""
+        if t < self._published_time:
+            return
+        self._published_time = t
+        setpoints = self.scenario.schedule.at(t)
+        for name in SETPOINT_NAMES:
+            value = getattr(setpoints, name)
+            if self._published is None or getattr(self._published, name) != value:
+                self._setpoint_publishers[qos.SETPOINT_AXES[name]].publish(Float64(data=value))
+        self._published = setpoints
+
+    def on_instant(self, plant: PlantSimulator, controllers: Sequence[ControllerNode],
+                   t: float) -> None:
+        """
+        Instant hook of an in-process lockstep run (see the class docstring).
+
+        :param plant: the plant node; at t_k it still holds the commands of t_(k-1).
+        :param controllers: the three controller nodes (their last results are of t_(k-1)).
+        """
+        if plant.instant > 0:
+            row = self._open_row(plant.instant - 1)
+            log = self._log
+            log['state'][row] = plant.instant_state.to_array()
+            log['measured'][row] = plant.instant_measured.to_array()
+            log['commands'][row] = [getattr(plant.commands, COMMAND_FIELDS[axis])
+                                    for axis in AXES]
+            for controller in controllers:
+                j = AXES.index(controller.axis)
+                self._record_result(row, j, controller.last_result)
+                sent, flown = log['setpoints'][row, j], controller.setpoint
+                if flown is not None and flown not in (sent, wrap_angle(sent)):
+                    log['setpoints'][row, j] = flown  # one from another publisher
+            self.complete = row + 1
+            self.final_state = plant.plant.state.to_array()
+        self.publish_setpoints(t)
+
+    def _record_result(self, row: int, j: int, result: Optional[StepResult]) -> None:
+        if result is None:
+            return
+        log = self._log
+        log['status'][row, j] = result.status.value
+        log['solve_time'][row, j] = result.solve_time
+        log['active_constraints'][row, j] = result.active_constraints
+        log['slack'][row, j] = result.slack
+
+    def _open_row(self, row: int, t: Optional[float] = None) -> int:
+        while row >= self._time.shape[0]:
+            self._log = grown(self._log)
+            self._answered = np.concatenate([self._answered, np.zeros_like(self._answered)])
+            self._time = np.arange(2 * self._time.shape[0]) * self.control_period
+        self._time[row] = row * self.control_period if t is None else t
+        self._log['setpoints'][row] = [getattr(self._published, name)
+                                       for name in SETPOINT_NAMES]
+        self.rows = max(self.rows, row + 1)
+        return row
+
+    def _on_odom(self, message: Odometry) -> None:
+        stamp = conversions.nanoseconds(message.header.stamp)
+        if stamp == self._odom_stamp:
+            return  # a repeat of a lockstep instant
+        try:
+            state = conversions.odometry_to_state(message)
+        except ValueError:
+            return
+        self._odom_stamp = stamp
+        if self._first_stamp is None:
+            self._first_stamp = stamp
+        if self.lockstep:
+            # Row k is the instant of the stamp; a state of t_(k+1) means the plant had
+            # every command of t_k, so rows 0 .. k are complete.
+            row = self._open_row(round(stamp / NANOSECONDS / self.control_period))
+            self.complete = row
+            self.publish_setpoints(row * self.control_period)  # unless already sent
+        else:
+            elapsed = (stamp - self._first_stamp) / NANOSECONDS
+            if elapsed < self.rows * self.control_period:
+                return  # real time: one row per control period
+            row = self._open_row(self.rows, elapsed)
+            self._log['commands'][row] = self._log['commands'][row - 1] if row else math.nan
+            self.complete = row
+        self._odom_state = state.to_array()
+        self._complete_measured()
+
+    def _on_actuators(self, message: JointState) -> None:
+        try:
+            self._actuators = conversions.actuator_values(message)
+        except ValueError:
+            return
+        self._actuator_stamp = conversions.nanoseconds(message.header.stamp)
+        self._complete_measured()
+
+    def _complete_measured(self) -> None:
+        if self.rows == 0 or (self.lockstep and self._odom_stamp != self._actuator_stamp):
+            return
+        values = self._odom_state.copy()
+        for name, value in zip(('rudder', 'stern_plane', 'thrust'), self._actuators):
+            values[STATE_FIELDS.index(name)] = value
+        row = self.rows - 1
+        self._log['measured'][row] = self._log['state'][row] = values
+        self.final_state = values
+
+    def _on_command(self, j: int, message: Float64) -> None:
+        if self.rows > 0:  # real time: the latest command of each axis
+            self._log['commands'][self.rows - 1, j] = message.data
+
+    def _on_diagnostics(self, message: DiagnosticArray) -> None:
+        row = self.rows - 1
+        if self.lockstep:  # the stamp is the instant's
+            row = round(conversions.nanoseconds(message.header.stamp) / NANOSECONDS
+                        / self.control_period)
+        if not 0 <= row < self.rows:
+            return
+        for status in message.status:
+            j = self._axis_of.get(status.name)
+            values = {value.key: value.value for value in status.values}
+            if j is None or 'status' not in values:
+                continue
+            result = StepResult(
+                input=float(values['command']), status=StepStatus[values['status']],
+                active_constraints=int(values['active_constraints']),
+                solve_time=float(values['solve_time_ms']) * 1e-3, slack=float(values['slack']))
+            self._record_result(row, j, result)
+            # The set point the controller flew with, also one from another publisher
+            # (e.g. auv_mpc_setpoint), not just the one this mission sent.
+            try:
+                self._log['setpoints'][row, j] = float(values.get('setpoint', 'nan'))
+            except ValueError:
+                pass
+            if self.lockstep:  # the command of the instant, exactly (repr in the status)
+                self._log['commands'][row, j] = result.input
+                answered = self._answered[row]
+                answered[j] = True
+                if answered.all():  # the plant is about to start t_(k+1)
+                    self.publish_setpoints((row + 1) * self.control_period)
+
+    def latest(self) -> Optional[Tuple[float, np.ndarray, np.ndarray]]:
+        """Return (time s, measured state, set points) of the newest row, None before the first."""
+        if self.rows == 0:
+            return None
+        row = self.rows - 1
+        return self._time[row], self._log['measured'][row], self._log['setpoints'][row]
+
+    def trajectory(self, plant_name: str, plant_dt: float, wall_time: float,
+                   rows: Optional[int] = None) -> Trajectory:
+        """Return the first ``rows`` complete rows (default all) as a Trajectory."""
+        n = self.complete if rows is None else min(rows, self.complete)
+        scenario = replace(self.scenario, duration=max(n, 1) * self.control_period)
+        final = self._log['state'][n] if n < self.rows and self.lockstep else self.final_state
+        return Trajectory(
+            scenario=scenario, plant_name=plant_name, control_period=self.control_period,
+            plant_dt=plant_dt, time=self._time[:n], final_state=final, wall_time=wall_time,
+            **head(self._log, n))
