@@ -38,7 +38,8 @@ from typing import Mapping, Optional, Tuple
 
 from .vehicle import VehicleState
 
-_NANOSECONDS = 1_000_000_000
+#: Nanoseconds per second: ROS stamps and clocks count integer nanoseconds.
+NANOSECONDS = 1_000_000_000
 
 
 @dataclass(frozen=True)
@@ -204,7 +205,7 @@ class StampGate:
         :param steady: steady-clock seconds now (the reset rate limit).
         """
         rules = self.rules
-        if stamp - now > rules.future_tolerance * _NANOSECONDS:
+        if stamp - now > rules.future_tolerance * NANOSECONDS:
             return Verdict.FUTURE
         newest = self.newest
         if newest is None or stamp > newest:
@@ -214,7 +215,7 @@ class StampGate:
         if stamp == newest:
             self._candidate, self._candidate_count = None, 0  # the old timeline lives
             return Verdict.DUPLICATE
-        if newest - stamp < rules.restart_jump * _NANOSECONDS:
+        if newest - stamp < rules.restart_jump * NANOSECONDS:
             return Verdict.OUT_OF_ORDER
         if self._candidate is None or stamp < self._candidate:
             self._candidate_count = 0

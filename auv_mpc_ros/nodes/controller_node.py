@@ -52,6 +52,7 @@ from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityB
     SlewGuard, StampGate, StampRules, Verdict
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.conversions import NANOSECONDS
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, run_node, \
     watch_parameters
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -63,7 +64,6 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-_NANOSECONDS = 1e9
 _WARN_PERIOD = 5.0  # s between repeated warnings; also how long a rejection stays reported
 _GRAPH_PERIOD = 1.0  # steady s between two looks at the publishers of the input topics
 _SETPOINT_TYPE = 'std_msgs/msg/Float64'
@@ -310,7 +310,7 @@ class ControllerNode(Node):
             return 0.0
         now = self.get_clock().now().nanoseconds
         oldest = min(self._state_stamp, self._actuator_stamp, *self._arrivals.values())
-        return max(0.0, (now - oldest) / _NANOSECONDS)
+        return max(0.0, (now - oldest) / NANOSECONDS)
 
     def _actuator(self) -> float:
         return getattr(self.state, self.controller.command_field)
@@ -493,8 +493,8 @@ class ControllerNode(Node):
         if verdict is None:
             return
         if verdict is Verdict.RESTART:
-            self._restart(f'state time went back from {self._state_stamp / _NANOSECONDS:.3f} s '
-                          f'to {stamp / _NANOSECONDS:.3f} s and stayed there')
+            self._restart(f'state time went back from {self._state_stamp / NANOSECONDS:.3f} s '
+                          f'to {stamp / NANOSECONDS:.3f} s and stayed there')
         self._odom_state = state
         self._odom_stamp = stamp
         self._update_state()
@@ -513,13 +513,13 @@ class ControllerNode(Node):
             return verdict
         if verdict is Verdict.FUTURE:
             self._reject_state(topic, ValueError(
-                f'stamp {stamp / _NANOSECONDS:.3f} s is {(stamp - now) / _NANOSECONDS:.3f} s '
+                f'stamp {stamp / NANOSECONDS:.3f} s is {(stamp - now) / NANOSECONDS:.3f} s '
                 'ahead of the clock'))
         elif not self.lockstep or verdict is not Verdict.DUPLICATE:
             self.dropped_states += 1
             self.get_logger().warn(
                 f'dropped {topic} message ({self.dropped_states} so far): stamp '
-                f'{stamp / _NANOSECONDS:.3f} s is {verdict.value}',
+                f'{stamp / NANOSECONDS:.3f} s is {verdict.value}',
                 throttle_duration_sec=_WARN_PERIOD)
         return None
 
@@ -546,7 +546,7 @@ class ControllerNode(Node):
         self.get_logger().warn(f'{why}: plant restarted, controller reset')
 
     def _on_time_jump(self, jump: TimeJump) -> None:
-        back = -jump.delta.nanoseconds / _NANOSECONDS
+        back = -jump.delta.nanoseconds / NANOSECONDS
         gates = self._gates.values()
         if not all(gate.reset_allowed(time.monotonic()) for gate in gates):
             self.get_logger().warn(f'clock went back by {back:.3f} s: reset rate-limited '

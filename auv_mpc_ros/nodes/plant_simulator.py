@@ -44,10 +44,9 @@ import sys
 import time
 from typing import Callable, Dict, List, Mapping, Optional, Tuple
 
-from auv_mpc_ros.core.actuators import ActuatorLimits
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, node_name
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.plants import initial_state, make_plant
+from auv_mpc_ros.core.plants import actuator_limits, initial_state, make_plant
 from auv_mpc_ros.core.vehicle import Commands
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, params_files, \
@@ -60,7 +59,6 @@ from rosgraph_msgs.msg import Clock as ClockMessage
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-_NANOSECONDS = 1_000_000_000
 _WARN_PERIOD = 5.0  # s between repeated warnings
 _WAIT_REPORT = 1.0  # wall s a lockstep instant may wait for commands before a warning
 
@@ -96,7 +94,7 @@ def check_plant_params(params: Mapping, speed_params: Optional[Mapping] = None):
 
 def command_ranges(params: Mapping) -> Dict[str, Tuple[float, float]]:
     """Return the actuator range of each axis (N or rad) from the ``actuators.*`` parameters."""
-    limits = ActuatorLimits.from_params(params)
+    limits = actuator_limits(params)
     return {'speed': (limits.thrust_min, limits.thrust_max),
             'steering': (-limits.fin_max, limits.fin_max),
             'depth': (-limits.fin_max, limits.fin_max)}
@@ -275,7 +273,7 @@ class PlantSimulator(Node):
         t = self.instant * self.control_period
         for hook in self._hooks:
             hook(t)
-        stamp = conversions.time_message(round(t * _NANOSECONDS))
+        stamp = conversions.time_message(round(t * conversions.NANOSECONDS))
         self.instant_state = self.plant.state
         self.instant_measured = measured = self.plant.measure()
         self._instant_messages = (
