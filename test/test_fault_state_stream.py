@@ -263,8 +263,8 @@ def test_heading_beyond_two_pi_warns_and_wrong_type_publishers_are_reported(ros)
     other = rclpy.create_node('typo', namespace=ros.ns, context=context)
     try:
         other.create_publisher(String, qos.SETPOINT_TOPICS['steering'], qos.reliable(1))
-        assert ros.spin(lambda: len(node.get_publishers_info_by_topic(node._setpoint_topic))
-                        >= 2)
+        assert ros.spin(lambda: any(p.node_name == 'typo' for p in
+                                    node.get_publishers_info_by_topic(node._setpoint_topic)))
         node.check_graph()
         probe.feed(node, VehicleState(u=1.54), NS)
         status = probe.step(node, 'steering')[2]
