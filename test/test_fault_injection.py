@@ -33,6 +33,7 @@ from auv_mpc_ros.core import controller as core_controller
 from auv_mpc_ros.core.config import default_params_file
 from auv_mpc_ros.core.controller import StepStatus
 from auv_mpc_ros.core.plant_base import PlantDivergedError
+from auv_mpc_ros.core.state_integrity import PlausibilityBounds
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
 from auv_mpc_ros.core.vehicle_file import load_vehicle
 from auv_mpc_ros.nodes import conversions, qos
@@ -474,7 +475,8 @@ def test_the_plant_process_takes_its_speed_model_from_the_params_file(tmp_path):
 
 
 _numbers = st.floats(allow_nan=True, allow_infinity=True) | st.sampled_from(
-    [0.0, -0.0, 1e-300, -1e-300, 1e300, -1e300, 1e308, math.pi, 2.0 * math.pi])
+    [0.0, -0.0, 1e-300, -1e-300, 1e300, -1e300, 1e308, math.pi, 2.0 * math.pi, 1e6, 1000.0,
+     -50.0, 0.3, 1.5])
 
 
 @pytest.mark.parametrize('axis, examples', [('depth', 100), ('steering', 30), ('speed', 30)])
@@ -485,10 +487,17 @@ def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, exam
                           context=context)
     node.timer.cancel()
     low, high = node.params['limits.input_min'], node.params['limits.input_max']
+    rate = node.params['limits.input_rate_max']
+    bounds = PlausibilityBounds.from_params(node.params)
+    published = []
 
     @settings(max_examples=examples, deadline=None, derandomize=True)
     @example(setpoint=math.nan, pose=[0.0] * 6 + [1.0], twist=[math.inf] * 6,
              actuators=[0.0] * 3, unit=False)
+    @example(setpoint=1.5, pose=[0.0, 0.0, -10.0, 0.0, 0.0, 0.0, 1.0],
+             twist=[1.5] + [0.0] * 5, actuators=[0.0, 0.0, 4.0], unit=True)
+    @example(setpoint=1.5, pose=[5.0, 1.0, -12.0, 0.0, 0.1, 0.3, 1.0],
+             twist=[1.2, 0.1, 0.0, 0.0, 0.02, 0.0], actuators=[0.2, -0.2, 8.0], unit=True)
     @given(setpoint=_numbers, pose=st.lists(_numbers, min_size=7, max_size=7),
            twist=st.lists(_numbers, min_size=6, max_size=6),
            actuators=st.lists(_numbers, min_size=3, max_size=3), unit=st.booleans())
@@ -501,6 +510,7 @@ def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, exam
         node._on_actuators(joints)
         odom = Odometry()
         odom.header.stamp = stamp
+        odom.header.frame_id, odom.child_frame_id = conversions.ODOM_FRAME, conversions.BASE_FRAME
         p, q = odom.pose.pose.position, odom.pose.pose.orientation
         p.x, p.y, p.z, q.x, q.y, q.z, q.w = pose
         if unit and all(math.isfinite(v) for v in pose[3:]) and 0.0 < math.hypot(*pose[3:]):
@@ -509,19 +519,30 @@ def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, exam
                 q.x, q.y, q.z, q.w = (v / norm for v in pose[3:])
         v, w = odom.twist.twist.linear, odom.twist.twist.angular
         v.x, v.y, v.z, w.x, w.y, w.z = twist
+        try:
+            valid = not bounds.violation(conversions.odometry_to_state(odom))
+        except ValueError:
+            valid = False
         node._on_odom(odom)
+        # An implausible (or non-finite) state is rejected: never the state flown.
+        assert valid or node._odom_stamp != conversions.nanoseconds(stamp)
         result = node.step()
         if result is not None:
             assert math.isfinite(result.input) and low <= result.input <= high
+            if published:  # every command within the rate limit of the one before
+                assert abs(result.input - published[-1]) <= rate + 1e-12
+            published.append(result.input)
         if node.setpoint is not None:
             assert math.isfinite(node.setpoint)
             assert node.controller.setpoint_range[0] <= node.setpoint \
                 <= node.controller.setpoint_range[1]
-        assert node.state is None or node.state.is_finite()
+        assert node.state is None or (node.state.is_finite()
+                                      and not bounds.violation(node.state))
 
     try:
         check()
         assert context.ok() and node.rejected_setpoints > 0 and node.rejected_states > 0
+        assert published  # some states were plausible and flown
     finally:
         node.destroy_node()
         rclpy.shutdown(context=context)
