@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-A set-point flood against the three controllers: the 5 Hz loop keeps its rate, memory stays flat.
+Floods against the controllers: set points (5 Hz kept, memory flat), then copies of the state.
 
 Usage: ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST python bench/bench_setpoint_flood.py
 [--duration 10] [--rate 1000]``.  The three controller nodes run in real time
@@ -24,9 +24,21 @@ script with ``--flooder``) publishes on all three set-point topics at ``--rate``
 the flood against duration / Ts, the set points taken and rejected, the flood
 rate reached, and the traced Python memory growth over the second half of the
 flood.  :func:`flood` is also what ``test/test_fault_flood.py`` runs (shorter).
+
+Then (``--state-duration``, 0 to skip) the state flood: a remus100 plant and the
+three controllers in real time in this process, holding 10 m, while every
+odom and actuators message of the plant goes out again through the plant's own
+publishers (a relay or a network that redelivers: no second endpoint, which
+would be the failsafe of a second publisher) as a duplicate at once, a copy
+30 ms late, a copy 2 s late, and, one in five, a copy of another vehicle's
+state stamped an hour ahead.  Prints the worst depth error and pitch of the
+true state, the copies sent and what the controllers dropped, rejected, reset
+and failsafed.  :func:`state_flood` is what ``test/test_fault_flood.py`` runs.
 """
 
 import argparse
+import collections
+import copy
 from dataclasses import dataclass
 import math
 import os
@@ -37,12 +49,16 @@ import time
 import tracemalloc
 from typing import Dict
 
-from auv_mpc_ros.core.autopilot import AXES
-from auv_mpc_ros.core.vehicle import VehicleState
+from auv_mpc_ros import launcher
+from auv_mpc_ros.core.autopilot import AXES, node_name
+from auv_mpc_ros.core.config import default_params_file
+from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
+from auv_mpc_ros.nodes.params import PLANT_NODE
 from nav_msgs.msg import Odometry
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
@@ -181,6 +197,118 @@ def flood(duration: float, rate: float, namespace: str) -> FloodFigures:
         rclpy.shutdown(context=context)
 
 
+#: Copies of each state message: delay (s) after the original, or None for the future copy.
+STATE_COPIES = {'duplicate': 0.0, 'late': 0.03, 'stale': 2.0}
+#: One state message in this many also goes out stamped an hour ahead, with another state.
+FUTURE_EVERY = 5
+#: The other vehicle of the future-stamped copies (the issue's pitch of 0.99 rad, 50 m).
+GHOST = VehicleState(down=50.0, pitch=0.99, u=1.5, stern_plane=0.2, thrust=11.0)
+HELD_DEPTH = 10.0
+
+
+@dataclass
+class StateFloodFigures:
+    """What a state flood did to a vehicle holding :data:`HELD_DEPTH`."""
+
+    duration: float
+    worst_depth_error: float
+    worst_pitch: float
+    copies: Dict[str, int]
+    dropped: Dict[str, int]
+    rejected: Dict[str, int]
+    restarts: Dict[str, int]
+    failsafe_entries: Dict[str, int]
+
+
+class StateCopier:
+    """
+    Stands in for a plant publisher: publishes each message, then its copies.
+
+    :param publisher: the plant's publisher (odom or actuators).
+    :param ghost: the message of the other vehicle, restamped for the future copies.
+    """
+
+    def __init__(self, publisher, ghost):
+        """Wrap ``publisher``; each kind of copy waits in its queue until :meth:`flush`."""
+        self.publisher, self.ghost = publisher, ghost
+        self.due = {kind: collections.deque() for kind in STATE_COPIES}
+        self.copies = dict.fromkeys([*STATE_COPIES, 'future'], 0)
+        self._count = 0
+
+    def publish(self, message) -> None:
+        """Publish ``message``, queue its copies, send the future one."""
+        self.publisher.publish(message)
+        now = time.monotonic()
+        for kind, delay in STATE_COPIES.items():
+            self.due[kind].append((now + delay, message))
+        self._count += 1
+        if self._count % FUTURE_EVERY == 0:
+            future = copy.deepcopy(self.ghost)
+            future.header.stamp = conversions.time_message(
+                conversions.nanoseconds(message.header.stamp) + 3600 * conversions.NANOSECONDS)
+            self.publisher.publish(future)
+            self.copies['future'] += 1
+        self.flush()
+
+    def flush(self) -> None:
+        """Send the copies that are due."""
+        now = time.monotonic()
+        for kind, queue in self.due.items():
+            while queue and queue[0][0] <= now:
+                self.publisher.publish(queue.popleft()[1])
+                self.copies[kind] += 1
+
+
+def state_flood(duration: float, namespace: str) -> StateFloodFigures:
+    """
+    Fly remus100 at 10 m for ``duration`` s in real time under the state flood.
+
+    The worst depth error and |pitch| are those of the plant's true state,
+    sampled after every callback, from the first command of every controller on.
+    """
+    context = Context()
+    rclpy.init(context=context)
+    held = Setpoints(speed=1.54, heading=0.0, depth=HELD_DEPTH)
+    scenario = launcher.held_scenario(held, held, duration)
+    nodes, executor = launcher.compose(context, default_params_file(), scenario, False,
+                                       'remus100', namespace)
+    plant = nodes[PLANT_NODE]
+    controllers = {axis: nodes[node_name(axis)] for axis in AXES}
+    stamp = conversions.time_message(0)
+    copiers = [StateCopier(plant._odom_publisher, conversions.state_to_odometry(GHOST, stamp)),
+               StateCopier(plant._actuator_publisher,
+                           conversions.actuators_message(GHOST, stamp))]
+    plant._odom_publisher, plant._actuator_publisher = copiers
+    for copier in copiers:
+        plant.create_timer(0.005, copier.flush, clock=Clock(clock_type=ClockType.STEADY_TIME))
+    try:
+        deadline = time.monotonic() + 30.0
+        while not all(c.last_result for c in controllers.values()) \
+                and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        if not all(c.last_result for c in controllers.values()):
+            raise RuntimeError('controllers did not start commanding')
+        worst_error = worst_pitch = 0.0
+        end = time.monotonic() + duration
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+            state = plant.plant.state
+            worst_error = max(worst_error, abs(state.down - HELD_DEPTH))
+            worst_pitch = max(worst_pitch, abs(state.pitch))
+        copies = {kind: sum(c.copies[kind] for c in copiers) for kind in copiers[0].copies}
+        return StateFloodFigures(
+            duration=duration, worst_depth_error=worst_error, worst_pitch=worst_pitch,
+            copies=copies,
+            dropped={axis: c.dropped_states for axis, c in controllers.items()},
+            rejected={axis: c.rejected_states for axis, c in controllers.items()},
+            restarts={axis: c.restarts for axis, c in controllers.items()},
+            failsafe_entries={axis: c.failsafe_entries for axis, c in controllers.items()})
+    finally:
+        plant._odom_publisher, plant._actuator_publisher = (c.publisher for c in copiers)
+        launcher.close(executor, nodes)
+        rclpy.shutdown(context=context)
+
+
 def main() -> None:
     """Run one flood and print its figures."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
@@ -189,6 +317,8 @@ def main() -> None:
                         help='set points per second on each topic')
     parser.add_argument('--flooder', metavar='NAMESPACE', default=None,
                         help='be the flooder child process on NAMESPACE')
+    parser.add_argument('--state-duration', type=float, default=20.0,
+                        help='length of the state flood (s; 0: none)')
     args = parser.parse_args()
     if args.flooder is not None:
         run_flooder(args.flooder, args.rate)
@@ -202,6 +332,17 @@ def main() -> None:
               f'{figures.expected_commands:.0f}), set-point changes seen '
               f'{figures.accepted[axis]:5d}, rejected {figures.rejected[axis]:5d}')
     print(f'traced memory growth over the second half: {figures.memory_growth / 1024:.1f} kB')
+    if args.state_duration <= 0.0:
+        return
+    state = state_flood(args.state_duration, f'/bench_state_flood_{os.getpid()}')
+    print(f'state flood: {state.duration:.1f} s holding {HELD_DEPTH} m on remus100, copies '
+          f'sent {state.copies}')
+    print(f'worst depth error {state.worst_depth_error:.3f} m, worst |pitch| '
+          f'{state.worst_pitch:.4f} rad ({math.degrees(state.worst_pitch):.2f} deg)')
+    for axis in AXES:
+        print(f'{axis:9s} dropped {state.dropped[axis]:5d}, rejected {state.rejected[axis]:5d}, '
+              f'restarts {state.restarts[axis]}, failsafe entries '
+              f'{state.failsafe_entries[axis]}')
 
 
 if __name__ == '__main__':

@@ -32,8 +32,10 @@
       restart_jump: 1.0          # s: a backward stamp jump at least this large may be a
                                  # restarted plant (smaller ones are late or duplicate copies)
       restart_messages: 3        # consecutive states on the earlier timeline, none from the old
-                                 # one in between, that confirm the restart (a lockstep plant
-                                 # repeats its instant every 0.02 s while it waits)
+                                 # one in between, that confirm the restart ...
+      restart_persistence: 0.5   # s (steady clock) ... over at least this long: a burst of late
+                                 # copies is no restart (a lockstep plant repeats its instant
+                                 # every 0.02 s while it waits)
       reset_interval: 5.0        # s (steady clock) between two controller resets at most
 
 /**/plant_simulator:

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-A 1 kHz set-point flood on all three topics neither stalls the 5 Hz loop nor grows memory.
+Floods: 1 kHz of set points neither stall the 5 Hz loop nor grow memory; state copies do no harm.
 
 Runs :func:`flood` of ``bench/bench_setpoint_flood.py`` (which runs it for 10 s
 and prints the figures) for 3 s: a flooder process publishes valid and invalid
@@ -45,3 +45,15 @@ def test_a_setpoint_flood_does_not_stall_the_control_loop_or_grow_memory():
         assert figures.rejected[axis] > 0 and figures.accepted[axis] > 0, (axis, figures)
     # Depth-1 subscriptions and throttled logs: nothing piles up (traced bytes, 2nd half).
     assert figures.memory_growth < 256 * 1024, figures
+
+
+def test_late_duplicate_and_future_state_copies_leave_the_vehicle_at_its_depth():
+    bench = load_bench()
+    figures = bench.state_flood(4.0, f'/test_state_flood_{os.getpid()}')
+    assert min(figures.copies.values()) > 0, figures  # every kind of copy went out
+    for axis in figures.dropped:
+        # Dropped (duplicates, late and stale copies) and rejected (an hour ahead), counted;
+        # never a reset storm, never a failsafe.
+        assert figures.dropped[axis] > 0 and figures.rejected[axis] > 0, (axis, figures)
+        assert figures.restarts[axis] == 0 and figures.failsafe_entries[axis] == 0, figures
+    assert figures.worst_depth_error < 0.2 and figures.worst_pitch < 0.1, figures

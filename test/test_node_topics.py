@@ -116,9 +116,8 @@ def test_lockstep_controller_steps_once_per_complete_instant(ros):
     assert abs(commands[0].data - 4.0) <= node.params['limits.input_rate_max']
     # A restarted plant (time back to 0, the instant repeated while the plant waits): the
     # controller resets and steps again once the earlier timeline has persisted.
-    for _ in range(node.params['state_integrity.restart_messages']):
-        probe.publish_state(VehicleState(u=1.54, thrust=2.0), 0)
-    assert ros.spin(lambda: len(commands) == 3)
+    assert ros.spin(lambda: probe.publish_state(VehicleState(u=1.54, thrust=2.0), 0)
+                    or len(commands) == 3)
     assert abs(commands[2].data - 2.0) <= node.params['limits.input_rate_max']
     assert node.restarts == 1
 

@@ -77,29 +77,40 @@ def test_a_persistent_earlier_timeline_is_a_restart_at_most_once_per_interval():
     for k in range(50):
         gate.admit(k * 200 * MS, 0, 0.0)
     assert gate.newest == 49 * 200 * MS
-    # The restarted plant repeats its instant 0 while it waits: the third one restarts.
-    assert [gate.admit(0, 0, 1.0) for _ in range(RULES.restart_messages)] == \
-        [Verdict.OUT_OF_ORDER] * (RULES.restart_messages - 1) + [Verdict.RESTART]
-    assert gate.newest == 0 and gate.admit(200 * MS, 0, 1.1) is Verdict.ACCEPT
+    # The restarted plant repeats its instant 0 while it waits (every 0.02 s): a burst of
+    # them is not enough, restart_persistence of them is.
+    assert [gate.admit(0, 0, 1.0) for _ in range(5)] == [Verdict.OUT_OF_ORDER] * 5
+    verdicts = [gate.admit(0, 0, 1.0 + 0.02 * k) for k in range(1, 40)]
+    assert verdicts.index(Verdict.RESTART) == round(RULES.restart_persistence / 0.02) - 1
+    restart = 1.0 + RULES.restart_persistence
+    assert gate.newest == 0 and gate.admit(200 * MS, 0, restart) is Verdict.ACCEPT
     # A second restart within reset_interval waits for the interval, then happens.
     for k in range(2, 50):
-        gate.admit(k * 200 * MS, 0, 1.2)
-    steady = 1.3
+        gate.admit(k * 200 * MS, 0, restart)
+    steady = restart + 0.1
     verdicts = [gate.admit(0, 0, steady + 0.1 * k) for k in range(60)]
     assert Verdict.RESTART not in verdicts[:RULES.restart_messages]
     first = verdicts.index(Verdict.RESTART)
-    assert steady + 0.1 * first >= 1.0 + RULES.reset_interval
+    assert steady + 0.1 * first >= restart + RULES.reset_interval - 1e-9
 
 
 def test_the_old_timeline_coming_back_cancels_a_restart():
-    gate = StampGate(StampRules(0.2, 1.0, 3, 5.0))
+    gate = StampGate(StampRules(0.2, 1.0, 3, 0.5, 5.0))
     gate.admit(10 * NS, 10 * NS, 0.0)
     assert gate.admit(NS, 10 * NS, 0.0) is Verdict.OUT_OF_ORDER
-    assert gate.admit(NS + MS, 10 * NS, 0.0) is Verdict.OUT_OF_ORDER
-    assert gate.admit(10 * NS + MS, 10 * NS, 0.0) is Verdict.ACCEPT  # the old plant lives
-    assert gate.admit(NS + 2 * MS, 10 * NS, 0.0) is Verdict.OUT_OF_ORDER  # counting anew
-    assert gate.admit(NS + 3 * MS, 10 * NS, 0.0) is Verdict.OUT_OF_ORDER
-    assert gate.admit(NS + 4 * MS, 10 * NS, 0.0) is Verdict.RESTART
+    assert gate.admit(NS + MS, 10 * NS, 0.3) is Verdict.OUT_OF_ORDER
+    assert gate.admit(10 * NS + MS, 10 * NS, 0.4) is Verdict.ACCEPT  # the old plant lives
+    assert gate.admit(NS + 2 * MS, 10 * NS, 0.6) is Verdict.OUT_OF_ORDER  # counting anew
+    assert gate.admit(NS + 3 * MS, 10 * NS, 0.8) is Verdict.OUT_OF_ORDER
+    assert gate.admit(NS + 4 * MS, 10 * NS, 1.0) is Verdict.OUT_OF_ORDER  # 0.4 s only
+    assert gate.admit(NS + 5 * MS, 10 * NS, 1.1) is Verdict.RESTART
+
+
+def test_a_burst_of_late_copies_is_no_restart():
+    gate = StampGate(RULES)
+    gate.admit(10 * NS, 10 * NS, 0.0)
+    assert {gate.admit(8 * NS + k * 20 * MS, 10 * NS, 0.001 * k) for k in range(20)} == \
+        {Verdict.OUT_OF_ORDER}
 
 
 def test_stamps_ahead_of_the_clock_are_rejected_and_leave_the_gate_as_it_was():
@@ -115,9 +126,9 @@ def test_stamps_ahead_of_the_clock_are_rejected_and_leave_the_gate_as_it_was():
 
 def test_stamp_rules_are_checked():
     with pytest.raises(ValueError, match='restart_messages'):
-        StampRules(0.2, 1.0, 0, 5.0)
+        StampRules(0.2, 1.0, 0, 0.5, 5.0)
     with pytest.raises(ValueError, match='future_tolerance'):
-        StampRules(-1.0, 1.0, 3, 5.0)
+        StampRules(-1.0, 1.0, 3, 0.5, 5.0)
 
 
 def test_freshness_is_graded_hold_then_failsafe():

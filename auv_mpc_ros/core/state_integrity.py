@@ -135,18 +135,22 @@ class StampRules:
         ``math.inf`` disables the check (stamps not on the receiver's clock).
     :param restart_jump: smallest backward jump (s) that may be a restarted plant.
     :param restart_messages: consecutive states on the earlier timeline, with none
-        from the old one in between, that confirm the restart.
+        from the old one in between, that confirm the restart ...
+    :param restart_persistence: ... over at least this time (s, steady clock): a
+        burst of late copies is not a timeline.
     :param reset_interval: least time (s, steady clock) between two resets.
     """
 
     future_tolerance: float
     restart_jump: float
     restart_messages: int
+    restart_persistence: float
     reset_interval: float
 
     def __post_init__(self):
         """Check the ranges; ValueError naming the parameter."""
-        for name in ('future_tolerance', 'restart_jump', 'reset_interval'):
+        for name in ('future_tolerance', 'restart_jump', 'restart_persistence',
+                     'reset_interval'):
             value = getattr(self, name)
             if not value >= 0.0:
                 raise ValueError(f'state_integrity.{name} must be >= 0, got {value!r}')
@@ -181,8 +185,8 @@ class StampGate:
     A stamp newer than the newest is accepted; the newest again is a duplicate;
     an older one is out of order and dropped, unless it lies at least
     ``restart_jump`` back and a run of ``restart_messages`` such states keeps
-    coming (non-decreasing, with none of the old timeline in between): that
-    persistent earlier timeline is a restarted plant, accepted as
+    coming (non-decreasing, with none of the old timeline in between) for at
+    least ``restart_persistence``: that earlier timeline is a restarted plant, accepted as
     :attr:`Verdict.RESTART` at most once per ``reset_interval``.  A late copy of
     a live stream interleaves with it and never persists.
 
@@ -196,6 +200,7 @@ class StampGate:
         self.newest: Optional[int] = None
         self._candidate: Optional[int] = None
         self._candidate_count = 0
+        self._candidate_since = 0.0
         self._last_reset: Optional[float] = None
 
     def admit(self, stamp: int, now: int, steady: float) -> Verdict:
@@ -218,10 +223,11 @@ class StampGate:
         if newest - stamp < rules.restart_jump * NANOSECONDS:
             return Verdict.OUT_OF_ORDER
         if self._candidate is None or stamp < self._candidate:
-            self._candidate_count = 0
+            self._candidate_count, self._candidate_since = 0, steady
         self._candidate = stamp
         self._candidate_count += 1
-        if self._candidate_count >= rules.restart_messages and self.reset_allowed(steady):
+        if self._candidate_count >= rules.restart_messages and self.reset_allowed(steady) \
+                and steady - self._candidate_since >= rules.restart_persistence:
             self.restarted(stamp, steady)
             return Verdict.RESTART
         return Verdict.OUT_OF_ORDER

@@ -110,6 +110,9 @@ _STATE_INTEGRITY_SPECS: Dict[str, ParamSpec] = {
                                               'a restarted plant (s)', 0.0, 1e6),
     'state_integrity.restart_messages': ParamSpec(int, 'consecutive states on the earlier '
                                                   'timeline that confirm a restart', 1, 1000),
+    'state_integrity.restart_persistence': ParamSpec(float, 'least steady time the earlier '
+                                                     'timeline lasts to confirm a restart (s)',
+                                                     0.0, 3600.0),
     'state_integrity.reset_interval': ParamSpec(float, 'least steady time between two '
                                                 'controller resets (s)', 0.0, 3600.0),
 }
