@@ -299,9 +299,9 @@ def state_flood(duration: float, namespace: str) -> StateFloodFigures:
         return StateFloodFigures(
             duration=duration, worst_depth_error=worst_error, worst_pitch=worst_pitch,
             copies=copies,
-            dropped={axis: c.dropped_states for axis, c in controllers.items()},
-            rejected={axis: c.rejected_states for axis, c in controllers.items()},
-            restarts={axis: c.restarts for axis, c in controllers.items()},
+            dropped={axis: c.inputs.dropped for axis, c in controllers.items()},
+            rejected={axis: c.inputs.rejected for axis, c in controllers.items()},
+            restarts={axis: c.inputs.restarts for axis, c in controllers.items()},
             failsafe_entries={axis: c.failsafe_entries for axis, c in controllers.items()})
     finally:
         plant._odom_publisher, plant._actuator_publisher = (c.publisher for c in copiers)

@@ -82,7 +82,7 @@ class Probe(TopicProbe):
         """Set the clock and deliver a state stamped then to ``node``."""
         self.set_clock(node, nanoseconds)
         self.publish_state(state, nanoseconds)
-        assert self.ros.spin(lambda: node._state_stamp == nanoseconds)
+        assert self.ros.spin(lambda: node.inputs.stamp == nanoseconds)
 
     def step(self, node, axis: str):
         """Step ``node`` once; return (result, the command published, its status)."""
@@ -165,7 +165,7 @@ def test_stale_state_holds_then_moves_to_the_failsafe_then_resumes_bumplessly(ro
     bad = conversions.state_to_odometry(state, conversions.time_message(13 * NS))
     bad.twist.twist.linear.x = math.inf
     probe.odom.publish(bad)
-    assert ros.spin(lambda: node.rejected_states == 1)
+    assert ros.spin(lambda: node.inputs.rejected == 1)
     probe.set_clock(node, 13 * NS)
     _, command, status = probe.step(node, 'depth')
     assert command == failsafe and status.level == DiagnosticStatus.ERROR
@@ -223,7 +223,7 @@ def test_bad_states_are_counted_and_reported_warn_until_a_good_one(ros):
     joints = conversions.actuators_message(good, stamp)
     joints.position[0] = math.nan
     probe.actuators.publish(joints)
-    assert ros.spin(lambda: node.rejected_states == 2)
+    assert ros.spin(lambda: node.inputs.rejected == 2)
     probe.set_clock(node, NS + NS // 5)
     result, command, status = probe.step(node, 'steering')
     assert command == result.input and math.isfinite(command)  # from the last good state
@@ -280,7 +280,7 @@ def test_envelope_protection_latches_with_hysteresis(ros, field, outside, hyster
         state = VehicleState(**{'u': 1.54, 'down': 100.0, 'stern_plane': failsafe,
                                 field: value})
         probe.feed(node, state, k * NS)
-        assert ros.spin(lambda: steering._state_stamp == k * NS)
+        assert ros.spin(lambda: steering.inputs.stamp == k * NS)
         trace.append(probe.step(node, 'depth'))
         # The envelope is the depth axis' business: steering flies on.
         _, _, steering_status = probe.step(steering, 'steering')
@@ -507,7 +507,7 @@ def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, exam
         joints = JointState(name=['rudder', 'stern_plane', 'propeller'],
                             position=actuators[:2] + [0.0], effort=[0.0, 0.0, actuators[2]])
         joints.header.stamp = stamp
-        node._on_actuators(joints)
+        node.inputs._on_actuators(joints)
         odom = Odometry()
         odom.header.stamp = stamp
         odom.header.frame_id, odom.child_frame_id = conversions.ODOM_FRAME, conversions.BASE_FRAME
@@ -523,9 +523,9 @@ def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, exam
             valid = not bounds.violation(conversions.odometry_to_state(odom))
         except ValueError:
             valid = False
-        node._on_odom(odom)
+        node.inputs._on_odom(odom)
         # An implausible (or non-finite) state is rejected: never the state flown.
-        assert valid or node._odom_stamp != conversions.nanoseconds(stamp)
+        assert valid or node.inputs.stamp != conversions.nanoseconds(stamp)
         result = node.step()
         if result is not None:
             assert math.isfinite(result.input) and low <= result.input <= high
@@ -541,7 +541,7 @@ def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, exam
 
     try:
         check()
-        assert context.ok() and node.rejected_setpoints > 0 and node.rejected_states > 0
+        assert context.ok() and node.rejected_setpoints > 0 and node.inputs.rejected > 0
         assert published  # some states were plausible and flown
     finally:
         node.destroy_node()

@@ -56,13 +56,13 @@ def test_late_duplicates_are_dropped_and_never_reset_the_controller(ros):
         probe.feed(node, state, t)
         if previous is not None:  # a copy of the previous message, 30 ms late
             probe.publish_state(previous, t - NS // 5)
-            assert ros.spin(lambda: node.dropped_states >= 2 * k)
+            assert ros.spin(lambda: node.inputs.dropped >= 2 * k)
         result, command, status = probe.step(node, 'depth')
-        assert node._state_stamp == t and node.state.down == state.down  # never the copy
+        assert node.inputs.stamp == t and node.state.down == state.down  # never the copy
         assert result.status is not StepStatus.FALLBACK and node.failsafe is None
         commands.append(command)
         previous = state
-    assert node.restarts == 0 and node.dropped_states == 22
+    assert node.inputs.restarts == 0 and node.inputs.dropped == 22
     assert all(abs(b - a) <= rate + 1e-12 for a, b in zip(commands, commands[1:]))
     assert values(probe.statuses[-1])['dropped_states'] == '22'
     assert probe.logged(node, Log.WARN, 'is older than the newest state')
@@ -79,7 +79,7 @@ def test_one_future_stamped_pair_does_not_cancel_the_stale_state_failsafe(ros):
     assert probe.step(node, 'depth')[2].level == DiagnosticStatus.ERROR
     assert node.failsafe is Failsafe.STALE
     probe.publish_state(VehicleState(u=1.54, down=10.0), 13 * NS + 3600 * NS)  # now + 1 h
-    assert ros.spin(lambda: node.rejected_states == 2)
+    assert ros.spin(lambda: node.inputs.rejected == 2)
     result, command, status = probe.step(node, 'depth')
     assert node.failsafe is Failsafe.STALE and status.level == DiagnosticStatus.ERROR
     assert values(status)['state_age_s'] == '3.000'
@@ -98,7 +98,7 @@ def test_implausible_finite_states_are_rejected_like_nan_ones(ros):
     probe.odom.publish(fast)  # the twist of 1e6 m/s
     fins = conversions.actuators_message(VehicleState(stern_plane=1000.0, thrust=4.0), stamp)
     probe.actuators.publish(fins)  # and fins at 1000 rad
-    assert ros.spin(lambda: node.rejected_states == 2)
+    assert ros.spin(lambda: node.inputs.rejected == 2)
     assert (node.state.u, node.state.stern_plane) == (good.u, good.stern_plane)
     probe.set_clock(node, NS + NS // 5)
     result, command, status = probe.step(node, 'depth')
@@ -113,8 +113,8 @@ def test_odometry_in_the_wrong_frame_is_rejected(ros):
     message = conversions.state_to_odometry(VehicleState(u=1.5), conversions.time_message(0))
     message.header.frame_id = 'map'
     probe.odom.publish(message)
-    assert ros.spin(lambda: node.rejected_states == 1)
-    assert node.state is None and 'odometry frames' in node._state_problem
+    assert ros.spin(lambda: node.inputs.rejected == 1)
+    assert node.state is None and 'odometry frames' in node.inputs.problem
     assert probe.logged(node, Log.WARN, "('map', 'base_link'), expected ('odom', 'base_link')")
 
 

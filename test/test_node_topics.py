@@ -83,7 +83,7 @@ def test_controller_publishes_at_5_hz_on_its_sim_clock(ros):
         probe.clock.publish(Clock(clock=conversions.time_message(t)))
         probe.publish_state(VehicleState(u=1.54), t)
         assert ros.spin(lambda: node.get_clock().now().nanoseconds == t
-                        and node.state is not None and node._state_stamp == t)
+                        and node.state is not None and node.inputs.stamp == t)
     ros.spin(lambda: len(commands) >= 10, timeout=2.0)
     ros.spin(lambda: False, timeout=0.2)  # nothing more may come
     stamps = sorted({conversions.nanoseconds(d.header.stamp) for d in diagnostics
@@ -119,7 +119,7 @@ def test_lockstep_controller_steps_once_per_complete_instant(ros):
     assert ros.spin(lambda: probe.publish_state(VehicleState(u=1.54, thrust=2.0), 0)
                     or len(commands) == 3)
     assert abs(commands[2].data - 2.0) <= node.params['limits.input_rate_max']
-    assert node.restarts == 1
+    assert node.inputs.restarts == 1
 
 
 def test_latched_setpoint_reaches_a_controller_started_later(ros):
@@ -166,7 +166,7 @@ def test_bad_states_are_ignored(ros):
     message = conversions.state_to_odometry(VehicleState(), conversions.time_message(0))
     message.pose.pose.orientation.w = 2.0
     probe.odom.publish(message)
-    assert ros.spin(lambda: node.rejected_states == 2)
+    assert ros.spin(lambda: node.inputs.rejected == 2)
     assert node.state is None
     assert node.step() is None  # no state: nothing commanded
 

@@ -49,19 +49,18 @@ from auv_mpc_ros.core.controller import StepResult, StepStatus
 from auv_mpc_ros.core.frames import wrap_angle
 from auv_mpc_ros.core.scenarios import SETPOINT_STATE_FIELDS
 from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityBounds, \
-    SlewGuard, StampGate, StampRules, Verdict
+    SlewGuard, StampRules
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.conversions import NANOSECONDS
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, run_node, \
     watch_parameters
+from auv_mpc_ros.nodes.state_input import StateInput
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType, JumpThreshold, TimeJump
 from rclpy.duration import Duration
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 _WARN_PERIOD = 5.0  # s between repeated warnings; also how long a rejection stays reported
@@ -168,33 +167,22 @@ class ControllerNode(Node):
         self.setpoint: Optional[float] = None
         #: Where the set point comes from: 'topic', or 'held' (the output when none came).
         self.setpoint_source = ''
-        self.state: Optional[VehicleState] = None
         self.last_result: Optional[StepResult] = None
-        #: Counts since the start: bad set points and states ignored, late / duplicate
-        #: states dropped, plant restarts, solver fallbacks, entries into the failsafe.
+        #: Counts since the start: bad set points ignored, solver fallbacks, entries into
+        #: the failsafe (the state's counts are those of :attr:`inputs`).
         self.rejected_setpoints = 0
-        self.rejected_states = 0
-        self.dropped_states = 0
-        self.restarts = 0
         self.fallbacks = 0
         self.failsafe_entries = 0
         #: Why the node commands its failsafe now (None: under MPC control).
         self.failsafe: Optional[Failsafe] = None
         self._envelope = ENVELOPES.get(axis)
         self._output_field = SETPOINT_STATE_FIELDS[self.controller.setpoint_field]
-        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._build_checks(self.params)
-        #: Problems to report, with the steady time they were seen (set points decay).
+        self._guard = SlewGuard(self.params['limits.input_min'], self.params['limits.input_max'],
+                                self.params['limits.input_rate_max'])
+        #: The set-point problem to report, with the steady time it was seen (it decays).
         self._setpoint_problem = ('', -math.inf)
-        self._state_problem = ''
         self._graph_problems: Dict[str, str] = {}
-        self._odom_state: Optional[VehicleState] = None
-        self._odom_stamp = self._actuator_stamp = -1
-        self._arrivals = {qos.ODOM_TOPIC: 0, qos.ACTUATORS_TOPIC: 0}
-        self._actuators = (0.0, 0.0, 0.0)
         self._stepped_stamp = -1
-        self._state_stamp = 0
-        self._first_state_steady: Optional[float] = None
         self._last_setpoint_sample = ('', None)
         # The set-point subscriptions come first: when a set point and a state are ready
         # together the executor delivers them in creation order, set point first.  The
@@ -206,17 +194,16 @@ class ControllerNode(Node):
         self.create_subscription(Float64, qos.SETPOINT_TOPICS[axis],
                                  functools.partial(self._on_setpoint_sample, 1),
                                  qos.SETPOINT_VOLATILE_QOS)
-        self.create_subscription(JointState, qos.ACTUATORS_TOPIC,
-                                 self._on_actuators, qos.STATE_QOS)
-        self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom,
-                                 qos.STATE_QOS)
+        #: The state stream: odom + actuators, checked and in stamp order.
+        self.inputs = StateInput(self, self.params, self._maybe_step_lockstep, self._restart)
         self._command_publisher = self.create_publisher(
             Float64, qos.COMMAND_TOPICS[axis], qos.COMMAND_QOS)
         self._diagnostics_publisher = self.create_publisher(
             DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
         self.timer = None if self.lockstep else self.create_timer(
             self.control_period, self._guarded_step)
-        self.create_timer(_GRAPH_PERIOD, self.check_graph, clock=self._steady)
+        self.create_timer(_GRAPH_PERIOD, self.check_graph,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         # Sim time going back (a restarted simulation): the held state is from the future.
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
@@ -304,13 +291,14 @@ class ControllerNode(Node):
                 log(problem)
         self._graph_problems = problems
 
+    @property
+    def state(self) -> Optional[VehicleState]:
+        """Return the newest valid state, or None before the first one."""
+        return self.inputs.state
+
     def _state_age(self) -> float:
         # In lockstep the step runs on the state's arrival: the state is of this instant.
-        if self.lockstep:
-            return 0.0
-        now = self.get_clock().now().nanoseconds
-        oldest = min(self._state_stamp, self._actuator_stamp, *self._arrivals.values())
-        return max(0.0, (now - oldest) / NANOSECONDS)
+        return 0.0 if self.lockstep else self.inputs.age()
 
     def _actuator(self) -> float:
         return getattr(self.state, self.controller.command_field)
@@ -368,8 +356,8 @@ class ControllerNode(Node):
 
     def _hold_output(self) -> bool:
         """After ``failsafe.setpoint_wait`` with a state and no set point, hold the output."""
-        if self._first_state_steady is None or time.monotonic() - self._first_state_steady \
-                < self.params['failsafe.setpoint_wait']:
+        first = self.inputs.first_state_steady
+        if first is None or time.monotonic() - first < self.params['failsafe.setpoint_wait']:
             return False
         low, high = self.controller.setpoint_range
         output = getattr(self.state, self._output_field)
@@ -386,7 +374,7 @@ class ControllerNode(Node):
         problem, seen = self._setpoint_problem
         recent = [problem] if problem and time.monotonic() - seen < _WARN_PERIOD else []
         graph = [self._graph_problems['setpoint']] if 'setpoint' in self._graph_problems else []
-        return recent + [p for p in (self._state_problem,) if p] + graph
+        return recent + [p for p in (self.inputs.problem,) if p] + graph
 
     def _publish_diagnostics(self, level: bytes, message: str,
                              result: Optional[StepResult] = None, age: float = math.nan) -> None:
@@ -397,9 +385,9 @@ class ControllerNode(Node):
             'output': f'{getattr(self.state, self._output_field, math.nan)}',
             'state_age_s': f'{age:.3f}',
             'rejected_setpoints': str(self.rejected_setpoints),
-            'rejected_states': str(self.rejected_states),
-            'dropped_states': str(self.dropped_states),
-            'restarts': str(self.restarts),
+            'rejected_states': str(self.inputs.rejected),
+            'dropped_states': str(self.inputs.dropped),
+            'restarts': str(self.inputs.restarts),
             'fallbacks': str(self.fallbacks),
             'mode': 'control' if self.failsafe is None else 'failsafe',
             'failsafe_entries': str(self.failsafe_entries),
@@ -415,7 +403,7 @@ class ControllerNode(Node):
             values=[KeyValue(key=key, value=value) for key, value in values.items()])
         array = DiagnosticArray(status=[status])
         # In lockstep the stamp names the instant (the state's stamp) the status belongs to.
-        array.header.stamp = conversions.time_message(self._state_stamp) if self.lockstep \
+        array.header.stamp = conversions.time_message(self.inputs.stamp) if self.lockstep \
             else self.get_clock().now().to_msg()
         self._diagnostics_publisher.publish(array)
 
@@ -460,131 +448,22 @@ class ControllerNode(Node):
         self._setpoint_problem = (problem, time.monotonic())
         self.get_logger().warn(problem + suffix, throttle_duration_sec=_WARN_PERIOD)
 
-    def _on_actuators(self, message: JointState) -> None:
-        stamp = conversions.nanoseconds(message.header.stamp)
-        if self.lockstep and stamp == self._gates[qos.ACTUATORS_TOPIC].newest:
-            return  # a repeat of the instant the plant is waiting on
-        try:
-            values = conversions.actuator_values(message)
-            rudder, stern_plane, thrust = values
-            self._check_plausible(VehicleState(rudder=rudder, stern_plane=stern_plane,
-                                               thrust=thrust))
-        except ValueError as error:
-            self._reject_state(qos.ACTUATORS_TOPIC, error)
-            return
-        if self._admit(qos.ACTUATORS_TOPIC, stamp) is None:
-            return
-        self._actuators = values
-        self._actuator_stamp = stamp
-        self._update_state()
-
-    def _on_odom(self, message: Odometry) -> None:
-        stamp = conversions.nanoseconds(message.header.stamp)
-        if self.lockstep and stamp == self._gates[qos.ODOM_TOPIC].newest:
-            return  # a repeat of the instant the plant is waiting on
-        try:
-            conversions.check_frames(message)
-            state = conversions.odometry_to_state(message)
-            self._check_plausible(state)
-        except ValueError as error:
-            self._reject_state(qos.ODOM_TOPIC, error)
-            return
-        verdict = self._admit(qos.ODOM_TOPIC, stamp)
-        if verdict is None:
-            return
-        if verdict is Verdict.RESTART:
-            self._restart(f'state time went back from {self._state_stamp / NANOSECONDS:.3f} s '
-                          f'to {stamp / NANOSECONDS:.3f} s and stayed there')
-        self._odom_state = state
-        self._odom_stamp = stamp
-        self._update_state()
-
-    def _check_plausible(self, state: VehicleState) -> None:
-        violation = self._plausibility.violation(state)
-        if violation:
-            raise ValueError(f'implausible state: {violation}')
-
-    def _admit(self, topic: str, stamp: int) -> Optional[Verdict]:
-        """Pass ``stamp`` through the topic's gate; None (counted, reported) if dropped."""
-        now = self.get_clock().now().nanoseconds
-        verdict = self._gates[topic].admit(stamp, now, time.monotonic())
-        if verdict.accepted:
-            self._arrivals[topic] = now
-            return verdict
-        if verdict is Verdict.FUTURE:
-            self._reject_state(topic, ValueError(
-                f'stamp {stamp / NANOSECONDS:.3f} s is {(stamp - now) / NANOSECONDS:.3f} s '
-                'ahead of the clock'))
-        elif not self.lockstep or verdict is not Verdict.DUPLICATE:
-            self.dropped_states += 1
-            self.get_logger().warn(
-                f'dropped {topic} message ({self.dropped_states} so far): stamp '
-                f'{stamp / NANOSECONDS:.3f} s is {verdict.value}',
-                throttle_duration_sec=_WARN_PERIOD)
-        return None
-
-    def _update_state(self) -> None:
-        if self._odom_state is None or self._actuator_stamp < 0:
-            return  # a state needs both halves
-        if self.lockstep and self._odom_stamp != self._actuator_stamp:
-            return  # wait for the other half of the instant
-        rudder, stern_plane, thrust = self._actuators
-        self._state_problem = ''
-        self.state = replace(self._odom_state, rudder=rudder, stern_plane=stern_plane,
-                             thrust=thrust)
-        if self._first_state_steady is None:
-            self._first_state_steady = time.monotonic()
-        self._state_stamp = self._odom_stamp
-        self._maybe_step_lockstep()
-
     def _restart(self, why: str) -> None:
         # A restarted plant: start over, bumplessly from the actuator of the new state.
-        self.restarts += 1
         self.controller.reset()
         self._guard.reset()
         self._stepped_stamp = -1
-        self.get_logger().warn(f'{why}: plant restarted, controller reset')
 
     def _on_time_jump(self, jump: TimeJump) -> None:
-        back = -jump.delta.nanoseconds / NANOSECONDS
-        gates = self._gates.values()
-        if not all(gate.reset_allowed(time.monotonic()) for gate in gates):
-            self.get_logger().warn(f'clock went back by {back:.3f} s: reset rate-limited '
-                                   f'(one per {self._rules.reset_interval} s)')
-            return
-        for gate in gates:
-            gate.restarted(None, time.monotonic())
-        self._restart(f'clock went back by {back:.3f} s')
-        self.state = self._odom_state = None
-        self._odom_stamp = self._actuator_stamp = -1
-        self._state_stamp = 0
-        self.get_logger().warn('waiting for a new state')
+        if self.inputs.clock_jumped_back(-jump.delta.nanoseconds / NANOSECONDS):
+            self.get_logger().warn('waiting for a new state')
 
     def _maybe_step_lockstep(self) -> None:
+        stamp = self.inputs.stamp
         if (self.lockstep and self.state is not None and self.setpoint is not None
-                and self._state_stamp > self._stepped_stamp):
-            self._stepped_stamp = self._state_stamp
+                and stamp > self._stepped_stamp):
+            self._stepped_stamp = stamp
             self._guarded_step()
-
-    def _reject_state(self, topic: str, error: ValueError) -> None:
-        self.rejected_states += 1
-        self._state_problem = f'ignored {topic} message ({self.rejected_states} so far): {error}'
-        self.get_logger().warn(self._state_problem + '; previous state kept',
-                               throttle_duration_sec=_WARN_PERIOD)
-
-    def _build_checks(self, params: Mapping) -> None:
-        self._plausibility = PlausibilityBounds.from_params(params)
-        # Lockstep stamps are sim time on a wall-clock node: no future check there.
-        self._rules = StampRules.from_params(params, stamps_on_receiver_clock=not self.lockstep)
-        gates = getattr(self, '_gates', None)
-        self._gates = {topic: StampGate(self._rules) for topic in (qos.ODOM_TOPIC,
-                                                                   qos.ACTUATORS_TOPIC)}
-        for topic, gate in (gates or {}).items():
-            self._gates[topic].newest = gate.newest
-        last = getattr(getattr(self, '_guard', None), 'last', None)
-        self._guard = SlewGuard(params['limits.input_min'], params['limits.input_max'],
-                                params['limits.input_rate_max'])
-        self._guard.reset(last)
 
     def _check_change(self, params: Mapping) -> None:
         check_controller_params(self.axis, params)
@@ -610,11 +489,14 @@ class ControllerNode(Node):
         return SetParametersResult(successful=True)
 
     def _rebuild(self, params: Dict) -> None:
-        previous = self.controller.controller.previous_input
+        previous, last = self.controller.controller.previous_input, self._guard.last
         controller = build_axis_controller(self.axis, params)
         controller.reset(previous)
         self.controller = controller
-        self._build_checks(params)
+        self.inputs.configure(params)
+        self._guard = SlewGuard(params['limits.input_min'], params['limits.input_max'],
+                                params['limits.input_rate_max'])
+        self._guard.reset(last)
         self.get_logger().info('parameters changed: controller rebuilt (bumpless)')
 
 
