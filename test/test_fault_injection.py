@@ -502,7 +502,7 @@ def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, exam
            twist=st.lists(_numbers, min_size=6, max_size=6),
            actuators=st.lists(_numbers, min_size=3, max_size=3), unit=st.booleans())
     def check(setpoint, pose, twist, actuators, unit):
-        node._on_setpoint(Float64(data=setpoint))
+        node.setpoint_input.on_message(Float64(data=setpoint))
         stamp = conversions.time_message(node.get_clock().now().nanoseconds)
         joints = JointState(name=['rudder', 'stern_plane', 'propeller'],
                             position=actuators[:2] + [0.0], effort=[0.0, 0.0, actuators[2]])

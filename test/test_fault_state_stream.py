@@ -231,11 +231,11 @@ def test_without_a_setpoint_the_controller_holds_the_current_output_and_flies(ro
     state = VehicleState(u=1.54, down=12.25)
     assert ros.spin(lambda: probe.publish_state(state, clock.now().nanoseconds)
                     or len(probe.commands['depth']) >= 2, timeout=20.0)
-    assert node.setpoint == 12.25 and node.setpoint_source == 'held'
+    assert node.setpoint == 12.25 and node.setpoint_input.source == 'held'
     assert probe.logged(node, Log.WARN, 'no set point on ') and probe.logged(
         node, Log.WARN, 'holding the current depth 12.25')
     hold_depth(ros, probe, node, 15.0)  # a set point when it comes wins
-    assert node.setpoint_source == 'topic'
+    assert node.setpoint_input.source == 'topic'
 
 
 def test_setpoint_max_below_the_held_setpoint_is_refused_with_the_reason(ros):
@@ -264,7 +264,7 @@ def test_heading_beyond_two_pi_warns_and_wrong_type_publishers_are_reported(ros)
     try:
         other.create_publisher(String, qos.SETPOINT_TOPICS['steering'], qos.reliable(1))
         assert ros.spin(lambda: any(p.node_name == 'typo' for p in
-                                    node.get_publishers_info_by_topic(node._setpoint_topic)))
+                                    node.get_publishers_info_by_topic(node.setpoint_input.topic)))
         node.check_graph()
         probe.feed(node, VehicleState(u=1.54), NS)
         status = probe.step(node, 'steering')[2]
@@ -284,8 +284,8 @@ def test_a_rejected_setpoint_warning_decays(ros):
     probe.feed(node, VehicleState(u=1.54, down=10.0), NS)
     status = probe.step(node, 'depth')[2]
     assert status.level == DiagnosticStatus.WARN and 'rejected set point 500.0' in status.message
-    problem, seen = node._setpoint_problem
-    node._setpoint_problem = (problem, seen - 5.0)  # as if 5 s had passed
+    problem, seen = node.setpoint_input._problem
+    node.setpoint_input._problem = (problem, seen - 5.0)  # as if 5 s had passed
     probe.feed(node, VehicleState(u=1.54, down=10.0), NS + NS // 5)
     status = probe.step(node, 'depth')[2]
     assert status.level == DiagnosticStatus.OK and 'rejected' not in status.message

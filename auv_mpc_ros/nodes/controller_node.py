@@ -46,7 +46,6 @@ from typing import Callable, Dict, Mapping, Optional, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, AxisController, build_axis_controller, node_name
 from auv_mpc_ros.core.controller import StepResult, StepStatus
-from auv_mpc_ros.core.frames import wrap_angle
 from auv_mpc_ros.core.scenarios import SETPOINT_STATE_FIELDS
 from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityBounds, \
     SlewGuard, StampRules
@@ -55,6 +54,7 @@ from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.conversions import NANOSECONDS
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, run_node, \
     watch_parameters
+from auv_mpc_ros.nodes.setpoint_input import REPORT_PERIOD, SetpointInput
 from auv_mpc_ros.nodes.state_input import StateInput
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
@@ -63,7 +63,7 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from std_msgs.msg import Float64
 
-_WARN_PERIOD = 5.0  # s between repeated warnings; also how long a rejection stays reported
+_WARN_PERIOD = REPORT_PERIOD  # s between repeated warnings
 _GRAPH_PERIOD = 1.0  # steady s between two looks at the publishers of the input topics
 _SETPOINT_TYPE = 'std_msgs/msg/Float64'
 _LEVELS = {StepStatus.UNCONSTRAINED: DiagnosticStatus.OK,
@@ -164,13 +164,9 @@ class ControllerNode(Node):
             raise ParameterError(str(error)) from None
         self.lockstep = self.params['lockstep']
         self.control_period = self.params['control_period']
-        self.setpoint: Optional[float] = None
-        #: Where the set point comes from: 'topic', or 'held' (the output when none came).
-        self.setpoint_source = ''
         self.last_result: Optional[StepResult] = None
-        #: Counts since the start: bad set points ignored, solver fallbacks, entries into
-        #: the failsafe (the state's counts are those of :attr:`inputs`).
-        self.rejected_setpoints = 0
+        #: Counts since the start: solver fallbacks, entries into the failsafe (the set
+        #: point's and the state's are those of :attr:`setpoint_input` and :attr:`inputs`).
         self.fallbacks = 0
         self.failsafe_entries = 0
         #: Why the node commands its failsafe now (None: under MPC control).
@@ -179,21 +175,11 @@ class ControllerNode(Node):
         self._output_field = SETPOINT_STATE_FIELDS[self.controller.setpoint_field]
         self._guard = SlewGuard(self.params['limits.input_min'], self.params['limits.input_max'],
                                 self.params['limits.input_rate_max'])
-        #: The set-point problem to report, with the steady time it was seen (it decays).
-        self._setpoint_problem = ('', -math.inf)
         self._graph_problems: Dict[str, str] = {}
         self._stepped_stamp = -1
-        self._last_setpoint_sample = ('', None)
-        # The set-point subscriptions come first: when a set point and a state are ready
-        # together the executor delivers them in creation order, set point first.  The
-        # latched one gets a transient-local publisher's history; the volatile one also
-        # matches volatile publishers (`ros2 topic pub`); a sample both deliver counts once.
-        self._setpoint_topic = self.create_subscription(
-            Float64, qos.SETPOINT_TOPICS[axis], functools.partial(self._on_setpoint_sample, 0),
-            qos.SETPOINT_QOS).topic_name
-        self.create_subscription(Float64, qos.SETPOINT_TOPICS[axis],
-                                 functools.partial(self._on_setpoint_sample, 1),
-                                 qos.SETPOINT_VOLATILE_QOS)
+        #: The set point; its subscriptions come first (see :class:`SetpointInput`).
+        self.setpoint_input = SetpointInput(self, axis, lambda: self.controller,
+                                            self._maybe_step_lockstep)
         #: The state stream: odom + actuators, checked and in stamp order.
         self.inputs = StateInput(self, self.params, self._maybe_step_lockstep, self._restart)
         self._command_publisher = self.create_publisher(
@@ -240,7 +226,7 @@ class ControllerNode(Node):
             return self._hold(age)
         if self.setpoint is None and not self._hold_output():
             self._publish_diagnostics(DiagnosticStatus.WARN,
-                                      f'waiting for set point on {self._setpoint_topic}')
+                                      f'waiting for set point on {self.setpoint_input.topic}')
             return None
         result = self.controller.step(self.state, self.setpoint)
         command = self._guard.limit(result.input, self._actuator())
@@ -280,16 +266,27 @@ class ControllerNode(Node):
                                for p in publishers)
                 problems[topic] = f'{len(publishers)} publishers on {name}: {nodes}'
         wrong = sorted({f'{p.node_namespace.rstrip("/")}/{p.node_name} ({p.topic_type})'
-                        for p in self.get_publishers_info_by_topic(self._setpoint_topic)
+                        for p in self.get_publishers_info_by_topic(self.setpoint_input.topic)
                         if p.topic_type != _SETPOINT_TYPE})
         if wrong:
             problems['setpoint'] = (f'set-point publishers of the wrong type on '
-                                    f'{self._setpoint_topic} (not {_SETPOINT_TYPE}): {wrong}')
+                                    f'{self.setpoint_input.topic} (not {_SETPOINT_TYPE}): '
+                                    f'{wrong}')
         for key, problem in problems.items():
             if self._graph_problems.get(key) != problem:
                 log = self.get_logger().warn if key == 'setpoint' else self.get_logger().error
                 log(problem)
         self._graph_problems = problems
+
+    @property
+    def setpoint(self) -> Optional[float]:
+        """Return the set point in force, or None before the first one."""
+        return self.setpoint_input.value
+
+    @property
+    def rejected_setpoints(self) -> int:
+        """Return how many set points were rejected since the start."""
+        return self.setpoint_input.rejected
 
     @property
     def state(self) -> Optional[VehicleState]:
@@ -356,35 +353,26 @@ class ControllerNode(Node):
 
     def _hold_output(self) -> bool:
         """After ``failsafe.setpoint_wait`` with a state and no set point, hold the output."""
-        first = self.inputs.first_state_steady
-        if first is None or time.monotonic() - first < self.params['failsafe.setpoint_wait']:
+        first, wait = self.inputs.first_state_steady, self.params['failsafe.setpoint_wait']
+        if first is None or time.monotonic() - first < wait:
             return False
-        low, high = self.controller.setpoint_range
-        output = getattr(self.state, self._output_field)
-        self.setpoint = min(max(float(wrap_angle(output)) if self.controller.controller.wrap_output
-                                else output, low), high)
-        self.setpoint_source = 'held'
-        self.get_logger().warn(
-            f'no set point on {self._setpoint_topic} within '
-            f'{self.params["failsafe.setpoint_wait"]} s: holding the current '
-            f'{self.controller.setpoint_field} {self.setpoint:.4g}')
+        self.setpoint_input.hold(getattr(self.state, self._output_field),
+                                 f'no set point on {self.setpoint_input.topic} within {wait} s')
         return True
 
     def _problems(self):
-        problem, seen = self._setpoint_problem
-        recent = [problem] if problem and time.monotonic() - seen < _WARN_PERIOD else []
         graph = [self._graph_problems['setpoint']] if 'setpoint' in self._graph_problems else []
-        return recent + [p for p in (self.inputs.problem,) if p] + graph
+        return [p for p in (self.setpoint_input.problem(), self.inputs.problem) if p] + graph
 
     def _publish_diagnostics(self, level: bytes, message: str,
                              result: Optional[StepResult] = None, age: float = math.nan) -> None:
         values: Dict[str, str] = {
             'axis': self.axis,
             'setpoint': f'{self.setpoint}',
-            'setpoint_source': self.setpoint_source,
+            'setpoint_source': self.setpoint_input.source,
             'output': f'{getattr(self.state, self._output_field, math.nan)}',
             'state_age_s': f'{age:.3f}',
-            'rejected_setpoints': str(self.rejected_setpoints),
+            'rejected_setpoints': str(self.setpoint_input.rejected),
             'rejected_states': str(self.inputs.rejected),
             'dropped_states': str(self.inputs.dropped),
             'restarts': str(self.inputs.restarts),
@@ -414,39 +402,6 @@ class ControllerNode(Node):
             self.get_logger().error(f'control step failed: {error!r}',
                                     throttle_duration_sec=_WARN_PERIOD)
             self._publish_diagnostics(DiagnosticStatus.ERROR, f'control step failed: {error}')
-
-    def _on_setpoint_sample(self, subscription: int, message: Float64) -> None:
-        # A transient-local publisher reaches both subscriptions: the value just taken from
-        # the other one, arriving again, is that sample (and skipping it changes nothing).
-        value, previous = message.data.hex(), self._last_setpoint_sample
-        self._last_setpoint_sample = (value, subscription)
-        if previous[0] == value and previous[1] != subscription:
-            self._last_setpoint_sample = ('', None)
-            return
-        self._on_setpoint(message)
-
-    def _on_setpoint(self, message: Float64) -> None:
-        value = message.data
-        low, high = self.controller.setpoint_range
-        if not (math.isfinite(value) and low <= value <= high):
-            self.rejected_setpoints += 1
-            self._report_setpoint(f'rejected set point {value} on {self._setpoint_topic} '
-                                  f'(accepted: finite, in [{low}, {high}])', '; previous kept')
-            return
-        self._setpoint_problem = ('', -math.inf)
-        if self.controller.controller.wrap_output:
-            wrapped = float(wrap_angle(value))
-            if abs(value) > 2.0 * math.pi:
-                self._report_setpoint(f'heading set point {value} rad is more than 2 pi '
-                                      f'(degrees typed as radians?): wrapped to {wrapped:.4f} rad',
-                                      '')
-            value = wrapped
-        self.setpoint, self.setpoint_source = value, 'topic'
-        self._maybe_step_lockstep()
-
-    def _report_setpoint(self, problem: str, suffix: str) -> None:
-        self._setpoint_problem = (problem, time.monotonic())
-        self.get_logger().warn(problem + suffix, throttle_duration_sec=_WARN_PERIOD)
 
     def _restart(self, why: str) -> None:
         # A restarted plant: start over, bumplessly from the actuator of the new state.
