@@ -42,10 +42,11 @@ import functools
 import math
 import sys
 import time
-from typing import Callable, Dict, Mapping, Optional, Tuple
+from typing import Dict, Mapping, Optional, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, AxisController, build_axis_controller, node_name
 from auv_mpc_ros.core.controller import StepResult, StepStatus
+from auv_mpc_ros.core.envelope import ENVELOPE_CHECKS, ENVELOPES
 from auv_mpc_ros.core.scenarios import SETPOINT_STATE_FIELDS
 from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityBounds, \
     SlewGuard, StampRules
@@ -79,45 +80,6 @@ class Failsafe(enum.Enum):
     PUBLISHERS = 'more than one state publisher'
 
 
-def _depth_envelope(params: Mapping, state: VehicleState, engaged: bool) -> str:
-    """
-    Say why the vehicle is outside the depth axis' envelope ('' when inside).
-
-    Outside: |pitch| > ``envelope.abort_pitch`` or depth > ``setpoint.max`` +
-    ``envelope.depth_margin``; once ``engaged``, both thresholds are lowered by
-    their hysteresis, so control resumes only well inside.
-    """
-    abort_pitch = params['envelope.abort_pitch']
-    deepest = params['setpoint.max'] + params['envelope.depth_margin']
-    if engaged:
-        abort_pitch -= params['envelope.pitch_hysteresis']
-        deepest -= params['envelope.depth_hysteresis']
-    if abs(state.pitch) > abort_pitch:
-        return f'|pitch| {abs(state.pitch):.4f} rad above {abort_pitch:.4f} rad'
-    if state.down > deepest:
-        return f'depth {state.down:.2f} m below {deepest:.2f} m'
-    return ''
-
-
-def _check_envelope(params: Mapping) -> None:
-    if not params['envelope.abort_pitch'] - params['envelope.pitch_hysteresis'] \
-            > params['limits.pitch_max']:
-        raise ValueError("parameters 'envelope.abort_pitch' - 'envelope.pitch_hysteresis' "
-                         "must exceed 'limits.pitch_max' (the MPC's own pitch limit), got "
-                         f"{params['envelope.abort_pitch']} - "
-                         f"{params['envelope.pitch_hysteresis']} <= {params['limits.pitch_max']}")
-    if not params['envelope.depth_hysteresis'] < params['envelope.depth_margin']:
-        raise ValueError("parameter 'envelope.depth_hysteresis' must be below "
-                         "'envelope.depth_margin' (control must resume below setpoint.max), "
-                         f"got {params['envelope.depth_hysteresis']} >= "
-                         f"{params['envelope.depth_margin']}")
-
-
-#: Envelope protection per axis: reason to be outside (params, state, engaged) -> str.
-ENVELOPES: Dict[str, Callable[[Mapping, VehicleState, bool], str]] = {'depth': _depth_envelope}
-_AXIS_CHECKS: Dict[str, Callable[[Mapping], None]] = {'depth': _check_envelope}
-
-
 def check_controller_params(axis: str, params: Mapping) -> AxisController:
     """
     Build the controller of ``axis`` and check the node's own cross-field rules.
@@ -137,7 +99,7 @@ def check_controller_params(axis: str, params: Mapping) -> AxisController:
               params['failsafe.stale_periods'])
     PlausibilityBounds.from_params(params)
     StampRules.from_params(params)
-    _AXIS_CHECKS.get(axis, lambda params: None)(params)
+    ENVELOPE_CHECKS.get(axis, lambda params: None)(params)
     return controller
 
 
