@@ -5,14 +5,10 @@
 # heading clockwise from north; a positive rudder yaws to port, a positive stern plane
 # pitches the nose down.
 
-# "/**" holds what every node shares; "/**/<node>" matches that node in any namespace
-# (the nodes run in /auv by default).
-
-/**:
-  ros__parameters:
-    control_period: 0.2          # s, MPC sample time Ts (Table II) and lockstep period
-    lockstep: false              # true: deterministic sim-time lockstep (the launcher's
-                                 # default); false: real time, controllers on 5 Hz timers
+# "/**/<node>" matches that node in any namespace (the nodes run in /auv by default);
+# "/**", at the end, holds what every node shares.  rcl applies sections in file order, a
+# later one winning, and `-p name:=value` joins "/**": keeping "/**" last lets `-p` win
+# (docs/ros_interface.md, "Parameter precedence").
 
 /**/plant_simulator:
   ros__parameters:
@@ -167,3 +163,9 @@
     setpoint:
       min: 0.0                   # m
       max: 100.0                 # m, REMUS 100 depth rating
+
+/**:
+  ros__parameters:
+    control_period: 0.2          # s, MPC sample time Ts (Table II) and lockstep period
+    lockstep: false              # true: deterministic sim-time lockstep (the launcher's
+                                 # default); false: real time, controllers on 5 Hz timers

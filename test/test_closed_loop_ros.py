@@ -34,9 +34,14 @@ from auv_mpc_ros.core.config import default_params_file
 from auv_mpc_ros.core.scenarios import load_scenario
 from auv_mpc_ros.core.simulation import run_scenario
 from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS
+from auv_mpc_ros.launcher import cli
+from auv_mpc_ros.launcher.processes import child_command, child_params_file
+from auv_mpc_ros.launcher.run import Run
+from auv_mpc_ros.nodes.params import PLANT_NODE
 import numpy as np
 import pytest
 import rclpy
+import rclpy.node
 
 _namespaces = itertools.count()
 START = Setpoints(speed=1.54, heading=0.0, depth=0.0)
@@ -197,3 +202,32 @@ def test_a_setpoint_from_another_publisher_is_flown_and_logged(tmp_path):
     # The logged set point is the one the depth controller reported flying with.
     logged = table['setpoint_depth'][np.isfinite(table['setpoint_depth'])]
     assert logged[0] == 5.0 and logged[-1] == 8.0
+
+
+def test_processes_give_the_launcher_overrides_precedence(tmp_path):
+    # A /**/plant_simulator section after /** outranks a -p; the children's own params file
+    # must not let it (the child logged "remus100 plant" while metrics.json said linear).
+    user = tmp_path / 'user.yaml'
+    user.write_text('/**:\n  ros__parameters: {control_period: 0.2}\n'
+                    '/**/plant_simulator:\n  ros__parameters: {plant: remus100, seed: 7}\n')
+    name = namespace()
+    args = cli.parse_args(['--processes', '--plant', 'linear', '--depth', '5',
+                           '--params-file', str(user), '--namespace', name, '--duration', '1'])
+    run = Run(args, user)
+    params_file = child_params_file(run, tmp_path)
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    try:
+        command = child_command(PLANT_NODE, run, params_file)
+        node = rclpy.node.Node(PLANT_NODE, context=context, namespace=name,
+                               cli_args=command[command.index('--ros-args'):],
+                               automatically_declare_parameters_from_overrides=True)
+        try:
+            assert node.get_parameter('plant').value == 'linear'
+            assert node.get_parameter('lockstep').value is True
+            assert node.get_parameter('seed').value == 7  # the user's own value is kept
+            assert node.get_parameter('initial.depth').value == 0.0
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)

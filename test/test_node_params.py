@@ -184,3 +184,36 @@ def test_invalid_params_file_exits_with_one_line(tmp_path, module, section, para
     lines = process.stderr.strip().splitlines()
     assert len(lines) == 1, process.stderr
     assert named in lines[0] and 'Traceback' not in process.stderr
+
+
+def test_a_command_line_p_beats_the_shipped_node_sections(context):
+    # rcl puts -p into the /** section; the shipped file keeps /** last so that it wins.
+    path = default_params_file()
+    node = make_node(context, 'depth_controller', cli_args=[
+        '--ros-args', '--params-file', str(path), '-p', 'mpc.input_rate_weight:=0.02'])
+    try:
+        assert node.get_parameter('mpc.input_rate_weight').value == 0.02
+        assert node.controller.controller.settings.input_rate_weight == 0.02
+    finally:
+        node.destroy_node()
+
+
+@pytest.mark.parametrize('module', [['auv_mpc_ros.nodes.controller_node', 'depth'],
+                                    ['auv_mpc_ros.nodes.plant_simulator']])
+@pytest.mark.parametrize('text, ros_args, named', [
+    ('- a\n- b\n', [], 'expected a map'),                       # a list, not a map
+    ('a: [\n', [], 'not valid YAML'),                           # broken YAML
+    (None, [], 'No such file'),                                  # missing file
+    ('/**:\n  ros__parameters: {}\n', ['-r', '__ns:=bad ns!'], "invalid namespace 'bad ns!'"),
+])
+def test_bad_ros_arguments_exit_1_with_one_line(tmp_path, module, text, ros_args, named):
+    path = tmp_path / 'params.yaml'
+    if text is not None:
+        path.write_text(text)
+    process = subprocess.run(
+        [sys.executable, '-m', *module, '--ros-args', '--params-file', str(path),
+         *(ros_args or ['-r', f'__ns:={namespace()}'])],
+        capture_output=True, text=True, timeout=60)
+    lines = process.stderr.strip().splitlines()
+    assert process.returncode == 1 and len(lines) == 1, process.stderr
+    assert named in lines[0] and 'Traceback' not in process.stderr

@@ -13,22 +13,52 @@
 # limitations under the License.
 
 """
-Read the ROS 2 params file ``config/auv_mpc.yaml`` without ROS.
+Read ROS 2 params files without ROS, applying their sections as rcl does.
 
-The same file feeds the ROS nodes (``--ros-args --params-file``), the headless
+The same files feed the ROS nodes (``--ros-args --params-file``), the headless
 simulator and the design report, so every number has one home.  Nested YAML
 maps become dotted names, as ROS 2 does (``limits.input_max``).
+
+Which sections reach a node follows rcl (checked against a real node by
+``test/test_params_rule.py``): a section key is a node-name pattern, made
+absolute if it is not (``depth_controller`` is ``/depth_controller``, so only a
+node in the root namespace); ``*`` stands for one name token, ``**`` for any
+number of tokens (``/**/depth_controller`` reaches that node in any namespace,
+``/**`` every node).  Sections are applied in the order their key first
+appears (across all files, in order); a later section wins, and a key seen
+again later (the same key in a second file) merges into its first position.
+``-p name:=value`` on the command line joins the ``/**`` section, so it beats
+only the sections that come before the first ``/**``.
+
+A params file given by the user is applied over the installed defaults
+(:func:`default_params_file`), as the nodes apply it over the defaults they
+declare; keys the defaults do not know are ignored with a warning that names
+the nearest known key.
 """
 
+import difflib
+import logging
 import os
 from pathlib import Path
+import re
 import sys
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
 
 import yaml
 
 PACKAGE = 'auv_mpc_ros'
 PARAMS_FILE_NAME = 'auv_mpc.yaml'
+#: Namespace of the nodes unless told otherwise.
+DEFAULT_NAMESPACE = '/auv'
+#: Parameters every rclpy node declares itself (never unknown in a params file).
+ROS_PARAMETERS = frozenset({'use_sim_time', 'start_type_description_service'})
+
+#: One section of a params file: (node-name pattern, flat parameters).
+Section = Tuple[str, Dict[str, Any]]
+
+_logger = logging.getLogger(__name__)
+#: A token of a node-name key: a name, ``*`` (one token) or ``**`` (any number).
+_TOKEN = re.compile(r'[A-Za-z0-9_]+|\*\*?')
 
 
 def default_params_file() -> Path:
@@ -37,7 +67,7 @@ def default_params_file() -> Path:
 
     A source tree is preferred so that edits to ``config/`` take effect without a
     reinstall; installs are searched in ``share/auv_mpc_ros/config`` under every
-    prefix of ``AMENT_PREFIX_PATH``, then under ``sys.prefix``.
+    prefix of ``AMENT_PREFIX_PATH``, then under ``sys.prefix`` (a pip install).
     """
     source_tree = Path(__file__).resolve().parents[2]
     candidates = []
@@ -65,40 +95,141 @@ def flatten(tree: Dict[str, Any], prefix: str = '') -> Dict[str, Any]:
     return flat
 
 
-def load_params(path: Optional[os.PathLike] = None) -> Dict[str, Dict[str, Any]]:
+def read_params_file(path: os.PathLike) -> List[Section]:
     """
-    Read a ROS 2 params file into ``{node_name: {dotted_name: value}}``.
+    Return the sections of a ROS 2 params file in file order, keys made absolute.
 
-    Node sections may be written as ROS 2 matches them: ``/**/depth_controller``
-    (any namespace), ``/auv/depth_controller`` or ``depth_controller``; each is
-    keyed by the bare node name.  Parameters under the wildcard ``/**`` are merged
-    into every node (node values win).  Raises ValueError naming the file when it
-    is not a params file or names a node twice.
+    A map without ``ros__parameters`` is a namespace whose entries are nodes
+    (``/ns: {node: {ros__parameters: ...}}`` is ``/ns/node``).  Raises OSError
+    when the file cannot be read and ValueError naming the file when it is not
+    a params file.
     """
-    path = Path(path) if path is not None else default_params_file()
     with open(path) as stream:
         try:
             document = yaml.safe_load(stream)
         except yaml.YAMLError as error:
             raise ValueError(f'{path}: not valid YAML: {error}') from None
-    if not isinstance(document, dict):
-        raise ValueError(f'{path}: expected a map of node names to ros__parameters')
-    nodes = {}
-    for node, section in document.items():
-        if not isinstance(section, dict) or not isinstance(section.get('ros__parameters'), dict):
-            raise ValueError(f'{path}: node {node!r} has no ros__parameters map')
-        name = str(node).strip('/')
-        name = name if name == '**' else name.rsplit('/', 1)[-1]
-        if name in nodes:
-            raise ValueError(f'{path}: node {name!r} has more than one section')
-        nodes[name] = flatten(section['ros__parameters'])
-    shared = nodes.pop('**', {})
-    return {node: {**shared, **params} for node, params in nodes.items()}
+    if not isinstance(document, dict) or not document:
+        raise ValueError(f'{path}: expected a map of node names to ros__parameters, got '
+                         f'{type(document).__name__}')
+    sections: List[Section] = []
+
+    def walk(tree: Dict, prefix: str) -> None:
+        for key, value in tree.items():
+            name = f'{prefix}/{str(key).strip("/")}'
+            bad = [token for token in name.split('/')[1:] if not _TOKEN.fullmatch(token)]
+            if bad:
+                raise ValueError(f'{path}: node name {key!r}: {bad[0]!r} is neither a name '
+                                 '(letters, digits, _) nor a wildcard (* or **)')
+            if not isinstance(value, dict) or not value:
+                raise ValueError(f'{path}: node {key!r} has no ros__parameters map')
+            if 'ros__parameters' not in value:
+                walk(value, name)
+                continue
+            if not isinstance(value['ros__parameters'], dict):
+                raise ValueError(f'{path}: ros__parameters of {key!r} is not a map')
+            sections.append((name, flatten(value['ros__parameters'])))
+
+    walk(document, '')
+    return sections
 
 
-def node_params(node: str, path: Optional[os.PathLike] = None) -> Dict[str, Any]:
-    """Parameters of one node from the params file; KeyError naming the node if absent."""
-    params = load_params(path)
-    if node not in params:
-        raise KeyError(f'no parameters for node {node!r} (have {sorted(params)})')
-    return params[node]
+def _pattern(key: str) -> 're.Pattern':
+    parts = [{'**': r'(?:/[^/]+)*', '*': '/[^/]+'}.get(token, '/' + token)
+             for token in key.strip('/').split('/')]
+    return re.compile(''.join(parts) + '$')
+
+
+def key_matches(key: str, node: str) -> bool:
+    """Check that params-file key ``key`` reaches the node of full name ``node`` (rcl rule)."""
+    return _pattern(key).match(node) is not None
+
+
+def merged_sections(sections: Iterable[Section]) -> List[Section]:
+    """Merge sections with the same key into the first one's place (later values win)."""
+    merged: Dict[str, Dict[str, Any]] = {}
+    for key, params in sections:
+        merged.setdefault(key, {}).update(params)
+    return list(merged.items())
+
+
+def resolve(sections: Iterable[Section], node: str) -> Dict[str, Any]:
+    """
+    Return the parameters that ``sections`` give the node of full name ``node``.
+
+    :param sections: :func:`read_params_file` output of each file, in order.
+    :param node: full node name, e.g. ``/auv/depth_controller``.
+    """
+    values: Dict[str, Any] = {}
+    for key, params in merged_sections(sections):
+        if key_matches(key, node):
+            values.update(params)
+    return values
+
+
+def full_name(node: str, namespace: str = DEFAULT_NAMESPACE) -> str:
+    """Return the full name of ``node`` in ``namespace`` (``/auv/depth_controller``)."""
+    namespace = namespace.strip('/')
+    return f'/{namespace}/{node}' if namespace else f'/{node}'
+
+
+def _node_names(sections: Iterable[Section]) -> List[str]:
+    names = []
+    for key, _ in sections:
+        last = key.rsplit('/', 1)[-1]
+        if '*' not in last and last not in names:
+            names.append(last)
+    return names
+
+
+def unknown_parameters(sections: Sequence[Section], known: Dict[str, Dict[str, Any]],
+                       namespace: str = DEFAULT_NAMESPACE, source: str = '') -> List[str]:
+    """
+    Describe each parameter of ``sections`` that no node it reaches knows.
+
+    :param sections: sections of a user's params file.
+    :param known: parameters per node name (the installed defaults).
+    :return: one message per unknown key, naming the nearest known one.
+    """
+    messages = []
+    for key, params in sections:
+        reached = [node for node in known if key_matches(key, full_name(node, namespace))]
+        names = set(ROS_PARAMETERS).union(*(known[node] for node in reached))
+        for name in params:
+            if name in names or name.startswith('qos_overrides.'):
+                continue
+            nearest = difflib.get_close_matches(name, sorted(names), n=1, cutoff=0.6)
+            where = f'{source}: ' if source else ''
+            reach = ', '.join(reached) if reached else 'no node'
+            messages.append(f'{where}unknown parameter {name!r} in section {key!r} (reaches '
+                            f'{reach}); ignored'
+                            + (f' - did you mean {nearest[0]!r}?' if nearest else ''))
+    return messages
+
+
+def load_params(path: Optional[os.PathLike] = None,
+                namespace: str = DEFAULT_NAMESPACE) -> Dict[str, Dict[str, Any]]:
+    """
+    Read the parameters of every node, ``{node_name: {dotted_name: value}}``, as ROS would.
+
+    The installed defaults (:func:`default_params_file`), with ``path`` (a
+    user's params file, possibly partial) applied over them by the rcl rule of
+    the module docstring for nodes in ``namespace``.  Keys of ``path`` that the
+    defaults lack are ignored and logged as warnings.  Raises OSError or
+    ValueError naming the file.
+    """
+    defaults_file = default_params_file()
+    default_sections = read_params_file(defaults_file)
+    defaults = {node: resolve(default_sections, full_name(node, namespace))
+                for node in _node_names(default_sections)}
+    if path is None or Path(path).resolve() == defaults_file.resolve():
+        return defaults
+    sections = read_params_file(path)
+    for message in unknown_parameters(sections, defaults, namespace, str(path)):
+        _logger.warning(message)
+    params = {}
+    for node, values in defaults.items():
+        given = resolve(sections, full_name(node, namespace))
+        params[node] = {**values, **{name: value for name, value in given.items()
+                                     if name in values}}
+    return params

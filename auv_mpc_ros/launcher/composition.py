@@ -25,10 +25,10 @@ scenario in lockstep for the tests and benches.
 import functools
 import os
 import time
-from typing import Any, Dict, List, Mapping, Optional
+from typing import Dict, List, Mapping, Optional
 
 from auv_mpc_ros.core.autopilot import AXES, match_plant, node_name
-from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.config import DEFAULT_NAMESPACE, load_params
 from auv_mpc_ros.core.scenarios import Scenario, SETPOINT_NAMES
 from auv_mpc_ros.core.simulation import Trajectory
 from auv_mpc_ros.launcher.mission import Mission
@@ -49,31 +49,21 @@ NODE_NAMES = (PLANT_NODE, *(node_name(axis) for axis in AXES))
 EXECUTORS = {'single': SingleThreadedExecutor, 'events': EventsExecutor}
 
 
-def plant_params(params_file: os.PathLike,
-                 plant: Optional[str] = None) -> Dict[str, Dict[str, Any]]:
-    """
-    Return the params of ``params_file`` with the controllers' models matched to the plant.
-
-    The steering and depth MPC models are those the headless simulator flies
-    ``plant`` with (:func:`~auv_mpc_ros.core.autopilot.match_plant`); ``plant``
-    defaults to the file's ``plant_simulator.plant``.
-    """
-    params = load_params(params_file)
-    return match_plant(params, plant or params[PLANT_NODE]['plant'])
-
-
 def node_overrides(scenario: Scenario, sim_time: bool, params_file: os.PathLike,
-                   plant: Optional[str] = None) -> Dict[str, List[Parameter]]:
+                   plant: Optional[str] = None,
+                   namespace: str = DEFAULT_NAMESPACE) -> Dict[str, List[Parameter]]:
     """
     Parameter overrides per node name: lockstep, the plant, its start, matched models.
 
     Lockstep controllers are driven by the stamps of the states they receive, so
     they need no /clock subscription (``use_sim_time`` stays false).  The
-    controllers' models are those :func:`plant_params` matches to the plant
-    (only the values that differ from ``params_file``).
+    steering and depth MPC models are those the headless simulator flies the
+    plant with (:func:`~auv_mpc_ros.core.autopilot.match_plant`; only the values
+    that differ from what ``params_file`` gives the nodes in ``namespace``).
+    ``plant`` defaults to the file's ``plant_simulator.plant``.
     """
-    params = load_params(params_file)
-    matched = plant_params(params_file, plant)
+    params = load_params(params_file, namespace)
+    matched = match_plant(params, plant or params[PLANT_NODE]['plant'])
     overrides = {node: [Parameter('lockstep', value=sim_time)] + [
         Parameter(name, value=value) for name, value in matched[node].items()
         if params[node].get(name) != value] for node in NODE_NAMES}
@@ -100,11 +90,12 @@ def build_nodes(context: Context, params_file: os.PathLike, scenario: Scenario,
     :param namespace: namespace of all four nodes.
     :return: nodes by name (``plant_simulator`` and ``<axis>_controller``).
     """
-    overrides = node_overrides(scenario, sim_time, params_file, plant)
+    overrides = node_overrides(scenario, sim_time, params_file, plant, namespace)
+    speed_params = load_params(params_file, namespace)[node_name('speed')]
     cli_args = ['--ros-args', '--params-file', str(params_file)]
     nodes: Dict[str, Node] = {PLANT_NODE: PlantSimulator(
-        namespace=namespace, speed_params=load_params(params_file)[node_name('speed')],
-        context=context, cli_args=cli_args, parameter_overrides=overrides[PLANT_NODE])}
+        namespace=namespace, speed_params=speed_params, context=context, cli_args=cli_args,
+        parameter_overrides=overrides[PLANT_NODE])}
     for axis in AXES:
         nodes[node_name(axis)] = ControllerNode(
             axis, namespace=namespace, context=context, cli_args=cli_args,
@@ -124,7 +115,7 @@ def compose(context: Context, params_file: os.PathLike, scenario: Scenario,
     plant's instant hook.  Returns (nodes by name incl. ``mission``, executor).
     """
     nodes = build_nodes(context, params_file, scenario, sim_time, plant, namespace)
-    period = load_params(params_file)[node_name(AXES[0])]['control_period']
+    period = load_params(params_file, namespace)[node_name(AXES[0])]['control_period']
     mission = Mission(scenario, period, capacity, sim_time, from_topics=not sim_time,
                       namespace=namespace, context=context)
     if sim_time:

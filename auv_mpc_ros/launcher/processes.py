@@ -19,20 +19,23 @@ The launcher's ``--processes`` mode: each node a child process, over DDS on loop
 The mission runs in the launcher and logs the run from the topics.
 """
 
-import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from typing import List, Sequence
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
+from auv_mpc_ros.core.config import full_name, read_params_file, resolve
 from auv_mpc_ros.launcher.composition import node_overrides
 from auv_mpc_ros.launcher.mission import Mission
 from auv_mpc_ros.launcher.run import Run, spin
 from auv_mpc_ros.nodes.params import PLANT_NODE
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+import yaml
 
 #: Seconds a child process gets to exit after SIGINT before it is killed.
 CHILD_GRACE = 10.0
@@ -42,17 +45,34 @@ CHILD_COMMANDS = {PLANT_NODE: ['auv_mpc_ros.nodes.plant_simulator'],
                      for axis in AXES}}
 
 
-def child_command(name: str, run: Run, params_file: os.PathLike) -> List[str]:
+def child_params_file(run: Run, folder: Path) -> Path:
+    """
+    Write the one params file every child process loads; return its path.
+
+    Per node, what the run's params file gives it (rcl's rule,
+    :func:`auv_mpc_ros.core.config.resolve`, in the run's namespace) with the
+    launcher's overrides (:func:`node_overrides`) on top, under ``/**/<node>``.
+    As the child's only params file, nothing can outrank the overrides, whatever
+    the order of the user's sections (a ``-p`` would lose to a ``/**/<node>``
+    section that follows ``/**``).
+    """
+    sections = read_params_file(run.params_file)
+    overrides = node_overrides(run.scenario, run.args.sim_time, run.params_file, run.plant,
+                               run.args.namespace)
+    document = {}
+    for name in CHILD_COMMANDS:
+        values = resolve(sections, full_name(name, run.args.namespace))
+        values.update((p.name, p.value) for p in overrides[name])
+        document[f'/**/{name}'] = {'ros__parameters': values}
+    path = folder / 'params.yaml'
+    path.write_text(yaml.safe_dump(document))
+    return path
+
+
+def child_command(name: str, run: Run, params_file: Path) -> List[str]:
     """Return the command line of the child process that runs node ``name``."""
-    overrides = node_overrides(run.scenario, run.args.sim_time, params_file, run.plant)[name]
-    parameters = [item for p in overrides for item in ('-p', f'{p.name}:={_yaml(p.value)}')]
     return [sys.executable, '-m', *CHILD_COMMANDS[name], '--ros-args',
-            '--params-file', str(params_file), '-r', f'__ns:={run.args.namespace}',
-            *parameters]
-
-
-def _yaml(value) -> str:
-    return str(value).lower() if isinstance(value, bool) else str(value)
+            '--params-file', str(params_file), '-r', f'__ns:={run.args.namespace}']
 
 
 def stop_children(children: Sequence[subprocess.Popen]) -> None:
@@ -82,14 +102,16 @@ def run_processes(run: Run, context: Context) -> float:
     executor.add_node(mission)
     children: List[subprocess.Popen] = []
     wall_time = 0.0
-    try:
-        for name in CHILD_COMMANDS:
-            children.append(subprocess.Popen(child_command(name, run, run.params_file),
-                                             start_new_session=True))
-        wall_time = spin(run, executor, mission)
-    finally:
-        stop_children(children)
-        run.finish(mission, wall_time)
-        executor.shutdown()
-        mission.destroy_node()
+    with tempfile.TemporaryDirectory(prefix='auv_mpc_launch_') as folder:
+        try:
+            params_file = child_params_file(run, Path(folder))
+            for name in CHILD_COMMANDS:
+                children.append(subprocess.Popen(child_command(name, run, params_file),
+                                                 start_new_session=True))
+            wall_time = spin(run, executor, mission)
+        finally:
+            stop_children(children)  # before the params file goes
+            run.finish(mission, wall_time)
+            executor.shutdown()
+            mission.destroy_node()
     return wall_time

@@ -76,7 +76,7 @@ class Run:
         """Read the params file and settle the scenario and the number of instants."""
         self.args = args
         self.params_file = params_file
-        self.params = load_params(params_file)
+        self.params = load_params(params_file, args.namespace)
         self.plant = args.plant or self.params[PLANT_NODE]['plant']
         self.scenario = mission_scenario(args, self.params, self.plant)
         self.period = self.params[node_name(AXES[0])]['control_period']

@@ -24,18 +24,22 @@ Also here: the helpers that run the nodes (:func:`run_node`, :func:`spin_until`,
 
 from dataclasses import dataclass
 import math
+import re
 import signal
 import sys
 import time
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
-from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.config import load_params, read_params_file
+from auv_mpc_ros.nodes import qos
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.exceptions import InvalidNamespaceException, InvalidNodeNameException, \
+    InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -312,34 +316,61 @@ def params_files(args: Optional[Sequence[str]] = None) -> List[str]:
     return files
 
 
+def error_line(error: BaseException) -> str:
+    """Return ``error`` as one line, without rcl's ``, at /path/file.c:123`` trail."""
+    text = ' '.join(str(error).split())
+    return re.sub(r',? at [^ ,]+\.c:\d+', '', text)
+
+
+def check_ros_arguments(args: Optional[Sequence[str]] = None) -> None:
+    """
+    Check the params files and the namespace remapping among the ROS arguments.
+
+    What rcl would refuse with a traceback-prone error and log lines of its own
+    is refused here first, with one message (ValueError or OSError naming the
+    file or the namespace).  ``args`` defaults to sys.argv.
+    """
+    args = list(sys.argv if args is None else args)
+    for path in params_files(args):
+        read_params_file(path)
+    for i, arg in enumerate(args[:-1]):
+        rule = args[i + 1]
+        if arg in ('-r', '--remap') and rule.split(':=')[0].rsplit(':', 1)[-1] == '__ns':
+            qos.checked_namespace(rule.split(':=', 1)[-1])
+
+
 def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
     """
     Spin the node ``factory()`` builds until SIGINT / SIGTERM; return the exit code.
 
     The Jazzy pattern (``rclpy.init``, spin, destroy, ``try_shutdown``), plus
-    one line on stderr and exit code 1 when a parameter is invalid.  The
-    signals only set a flag that the spin loop polls: rclpy's default handler
-    would raise KeyboardInterrupt wherever the interpreter happens to be (in a
-    callback, or in a garbage-collected rclpy Task's ``__del__``, which prints
+    one line on stderr and exit code 1 when the ROS arguments (params file,
+    remapping, namespace) or a parameter are invalid.  The signals only set a
+    flag that the spin loop polls: rclpy's default handler would raise
+    KeyboardInterrupt wherever the interpreter happens to be (in a callback,
+    or in a garbage-collected rclpy Task's ``__del__``, which prints
     "Exception ignored ... Traceback") and shut the context down under a
     running callback.
     """
     stop = []
     previous = {signum: signal.signal(signum, lambda *_: stop.append(True))
                 for signum in (signal.SIGINT, signal.SIGTERM)}
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    executor = SingleThreadedExecutor()
-    node = None
+    executor = node = None
     try:
+        check_ros_arguments(args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        executor = SingleThreadedExecutor()
         node = factory()
         executor.add_node(node)
         while not stop and rclpy.ok():
             executor.spin_once(timeout_sec=_STOP_POLL)
-    except ParameterError as error:
-        print(f'{name}: {error}', file=sys.stderr)
+    except (OSError, ValueError, _rclpy.RCLError, InvalidNamespaceException,
+            InvalidNodeNameException) as error:  # ParameterError is a ValueError
+        print(f'{name}: {error_line(error)}', file=sys.stderr)
         return 1
     finally:
-        executor.shutdown()
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -23,10 +23,13 @@ drop the latched sample).
 """
 
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, SETPOINT_FIELDS
+from auv_mpc_ros.core.config import DEFAULT_NAMESPACE
+from rclpy.exceptions import InvalidNamespaceException
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+from rclpy.validate_namespace import validate_namespace
 
-#: Default namespace of every node.
-NAMESPACE = 'auv'
+#: Default namespace of every node (relative form).
+NAMESPACE = DEFAULT_NAMESPACE.strip('/')
 ODOM_TOPIC = 'odom'
 ACTUATORS_TOPIC = 'actuators'
 CLOCK_TOPIC = '/clock'
@@ -37,6 +40,21 @@ SETPOINT_AXES = {SETPOINT_FIELDS[axis]: axis for axis in AXES}
 SETPOINT_TOPICS = {axis: f'setpoint/{SETPOINT_FIELDS[axis]}' for axis in AXES}
 #: Command topic per axis: cmd/thrust, cmd/rudder, cmd/stern_plane.
 COMMAND_TOPICS = {axis: f'cmd/{COMMAND_FIELDS[axis]}' for axis in AXES}
+
+
+def checked_namespace(namespace: str) -> str:
+    """
+    Return ``namespace`` in absolute form, or raise ValueError saying why it is not one.
+
+    A relative namespace (``auv``) is taken from the root, as rclpy does.
+    """
+    absolute = '/' + namespace.lstrip('/') if namespace else namespace
+    try:
+        validate_namespace(absolute)
+    except InvalidNamespaceException as error:
+        reason = str(error).splitlines()[0].split(':', 1)[-1].strip().rstrip(':')
+        raise ValueError(f'invalid namespace {namespace!r}: {reason}') from None
+    return absolute
 
 
 def reliable(depth: int, durability=DurabilityPolicy.VOLATILE) -> QoSProfile:
