@@ -35,8 +35,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     try:
         report = design_report(load_params(args.params_file))
-    except (OSError, ValueError, KeyError) as error:
-        print(f'auv_mpc_design: error: {error}', file=sys.stderr)
+    except (OSError, ValueError) as error:
+        print('auv_mpc_design: error: ' + ' '.join(str(error).split()), file=sys.stderr)
         return 2
     print(json.dumps(report, indent=2) if args.json else format_report(report))
     return 0

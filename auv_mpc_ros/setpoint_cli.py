@@ -28,14 +28,16 @@ import os
 import sys
 from typing import Optional, Sequence
 
-from auv_mpc_ros.core.autopilot import node_name
 from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.setpoint_range import check_setpoints
+from auv_mpc_ros.entry_points import INTERRUPTED
 from auv_mpc_ros.nodes import qos
-from auv_mpc_ros.nodes.params import spin_until
+from auv_mpc_ros.nodes.params import check_ros_arguments, error_line, spin_until
 import rclpy
 from rclpy.context import Context
 from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64
 
@@ -52,13 +54,7 @@ def checked_value(name: str, value: float, degrees: bool, params_file=None) -> f
         if name != 'heading':
             raise ValueError('--deg applies to heading only')
         value = math.radians(value)
-    if not math.isfinite(value):
-        raise ValueError(f'{name} set point must be a finite number, got {value}')
-    params = load_params(params_file)[node_name(qos.SETPOINT_AXES[name])]
-    low, high = params.get('setpoint.min', -math.inf), params.get('setpoint.max', math.inf)
-    if not low <= value <= high:
-        raise ValueError(f'{name} set point {value} is outside [{low}, {high}] '
-                         f'(setpoint.min/max of {node_name(qos.SETPOINT_AXES[name])})')
+    check_setpoints({name: [value]}, load_params(params_file), f'{name} set point')
     return value
 
 
@@ -112,17 +108,21 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help='seconds to keep the latched sample up afterwards (default 1)')
     args = parser.parse_args(remove_ros_args(argv)[1:])
     try:
+        namespace = qos.checked_namespace(args.namespace)
+        check_ros_arguments(argv)
         value = checked_value(args.name, args.value, args.deg, args.params_file)
     except (OSError, ValueError) as error:
-        print(f'auv_mpc_setpoint: {error}', file=sys.stderr)
+        print(f'auv_mpc_setpoint: {error_line(error)}', file=sys.stderr)
         return 1
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     try:
-        matched = publish_latched(args.name, value, args.namespace, args.timeout,
-                                  args.linger, argv)
+        matched = publish_latched(args.name, value, namespace, args.timeout, args.linger, argv)
+    except _rclpy.RCLError as error:
+        print(f'auv_mpc_setpoint: {error_line(error)}', file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
-        return 130
-    topic = f'{args.namespace.rstrip("/")}/{qos.SETPOINT_TOPICS[qos.SETPOINT_AXES[args.name]]}'
+        return INTERRUPTED
+    topic = f'{namespace.rstrip("/")}/{qos.SETPOINT_TOPICS[qos.SETPOINT_AXES[args.name]]}'
     print(f'published {args.name} = {value} on {topic}'
           + ('' if matched else ' (no subscriber yet; it stays latched only while published)'))
     return 0

@@ -21,20 +21,23 @@ writes ``trajectory.csv``, ``speed.png``, ``steering.png``, ``depth.png`` and
 """
 
 import argparse
-import json
 from pathlib import Path
 import sys
 from typing import Optional, Sequence, TextIO
 
+from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, run_report, trajectory_metrics
 from auv_mpc_ros.core.plant_base import PlantDivergedError
 from auv_mpc_ros.core.plants import PLANTS
 from auv_mpc_ros.core.plotting import plot_trajectory, write_csv
+from auv_mpc_ros.core.run_files import check_writable, write_json
 from auv_mpc_ros.core.scenarios import (
     custom_scenario, load_scenario, load_scenario_table, scenario_from_dict, SETPOINT_NAMES)
-from auv_mpc_ros.core.simulation import run_scenario
+from auv_mpc_ros.core.setpoint_range import check_setpoints
+from auv_mpc_ros.core.simulation import control_steps, run_scenario
 from auv_mpc_ros.core.vehicle import Setpoints
+from auv_mpc_ros.entry_points import INTERRUPTED
 
 PROGRAM = 'auv_mpc_sim'
 BAR_WIDTH = 40
@@ -115,6 +118,12 @@ def _run(args: argparse.Namespace) -> int:
         scenario = custom_scenario(args.schedule, initial, args.duration)
     else:
         scenario = load_scenario(args.scenario, plant_name, args.scenarios_file)
+    check_setpoints({name: scenario.schedule.axis(name).values for name in SETPOINT_NAMES},
+                    params, str(args.schedule or f'scenario {scenario.name}'))
+    control_steps(args.duration or scenario.duration,
+                  params[node_name(AXES[0])]['control_period'])  # before any file is made
+    out = check_writable(args.out if args.out is not None
+                         else Path('runs') / f'{scenario.name}_{plant_name}')
     show_progress = {'auto': sys.stderr.isatty(), 'always': True, 'never': False}[args.progress]
     progress = ProgressBar(sys.stderr, f'{scenario.name} on {plant_name}') \
         if show_progress else None
@@ -122,13 +131,10 @@ def _run(args: argparse.Namespace) -> int:
                               seed=args.seed, progress=progress)
     limits = params_limits(params)
     metrics = trajectory_metrics(trajectory, limits)
-    out = args.out if args.out is not None else Path('runs') / f'{scenario.name}_{plant_name}'
-    out.mkdir(parents=True, exist_ok=True)
     write_csv(trajectory, out / 'trajectory.csv')
     if not args.no_plots:
         plot_trajectory(trajectory, out, limits)
-    with open(out / 'metrics.json', 'w') as stream:
-        json.dump(run_report(trajectory, metrics), stream, indent=2)
+    write_json(out / 'metrics.json', run_report(trajectory, metrics))
     print(f'{scenario.name} on {plant_name}: {trajectory.duration:g} s simulated in '
           f'{trajectory.wall_time:.3f} s ({trajectory.real_time_factor:.0f}x real time); '
           f'wrote {out}/')
@@ -141,9 +147,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return _run(args)
-    except (OSError, ValueError, KeyError) as error:
-        print(f'{PROGRAM}: error: {error}', file=sys.stderr)
+    except (OSError, ValueError) as error:
+        print(f'{PROGRAM}: error: ' + ' '.join(str(error).split()), file=sys.stderr)
         return 2
+    except MemoryError:
+        print(f'{PROGRAM}: error: out of memory; give a shorter --duration', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return INTERRUPTED
     except PlantDivergedError as error:
         print(f'{PROGRAM}: error: the closed loop diverged: {error}', file=sys.stderr)
         return 1

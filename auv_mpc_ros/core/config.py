@@ -57,6 +57,7 @@ ROS_PARAMETERS = frozenset({'use_sim_time', 'start_type_description_service'})
 Section = Tuple[str, Dict[str, Any]]
 
 _logger = logging.getLogger(__name__)
+_warned = set()
 #: A token of a node-name key: a name, ``*`` (one token) or ``**`` (any number).
 _TOKEN = re.compile(r'[A-Za-z0-9_]+|\*\*?')
 
@@ -183,26 +184,37 @@ def _node_names(sections: Iterable[Section]) -> List[str]:
 
 
 def unknown_parameters(sections: Sequence[Section], known: Dict[str, Dict[str, Any]],
-                       namespace: str = DEFAULT_NAMESPACE, source: str = '') -> List[str]:
+                       namespace: str = DEFAULT_NAMESPACE, source: str = '',
+                       node: Optional[str] = None) -> List[str]:
     """
     Describe each parameter of ``sections`` that no node it reaches knows.
 
     :param sections: sections of a user's params file.
     :param known: parameters per node name (the installed defaults).
+    :param namespace: namespace of the nodes.
+    :param source: the file, for the messages.
+    :param node: check only the sections that reach this node (a node checking its own
+        params files); otherwise a section that reaches no node is reported too.
     :return: one message per unknown key, naming the nearest known one.
     """
+    where = f'{source}: ' if source else ''
     messages = []
     for key, params in sections:
-        reached = [node for node in known if key_matches(key, full_name(node, namespace))]
-        names = set(ROS_PARAMETERS).union(*(known[node] for node in reached))
+        reached = [name for name in known if key_matches(key, full_name(name, namespace))]
+        if node is not None and node not in reached:
+            continue
+        if not reached:
+            nearest = difflib.get_close_matches(key.rsplit('/', 1)[-1], sorted(known), n=1)
+            messages.append(f'{where}section {key!r} reaches none of the nodes in {namespace}; '
+                            'ignored' + (f' - did you mean {nearest[0]!r}?' if nearest else ''))
+            continue
+        names = set(ROS_PARAMETERS).union(*(known[name] for name in reached))
         for name in params:
             if name in names or name.startswith('qos_overrides.'):
                 continue
             nearest = difflib.get_close_matches(name, sorted(names), n=1, cutoff=0.6)
-            where = f'{source}: ' if source else ''
-            reach = ', '.join(reached) if reached else 'no node'
             messages.append(f'{where}unknown parameter {name!r} in section {key!r} (reaches '
-                            f'{reach}); ignored'
+                            f'{", ".join(reached)}); ignored'
                             + (f' - did you mean {nearest[0]!r}?' if nearest else ''))
     return messages
 
@@ -226,7 +238,9 @@ def load_params(path: Optional[os.PathLike] = None,
         return defaults
     sections = read_params_file(path)
     for message in unknown_parameters(sections, defaults, namespace, str(path)):
-        _logger.warning(message)
+        if message not in _warned:  # once per process, however often the file is read
+            _warned.add(message)
+            _logger.warning(message)
     params = {}
     for node, values in defaults.items():
         given = resolve(sections, full_name(node, namespace))

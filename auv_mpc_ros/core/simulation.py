@@ -189,8 +189,8 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     """
     period = autopilot.control_period
     n = control_steps(scenario.duration if duration is None else duration, period)
+    log = empty_log(n)  # first: ValueError if the run is too long to log in memory
     times = np.arange(n) * period
-    log = empty_log(n)
     log['setpoints'][:] = scenario.schedule.sample(times)
     setpoint_rows = log['setpoints'].tolist()
     state_log, measured_log, command_log = log['state'], log['measured'], log['commands']

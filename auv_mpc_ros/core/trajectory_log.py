@@ -22,6 +22,7 @@ arguments.
 """
 
 import math
+import os
 from typing import Dict, Tuple
 
 import numpy as np
@@ -44,18 +45,38 @@ LOG_COLUMNS: Dict[str, Tuple[Tuple[int, ...], type]] = {
 }
 
 
+def row_bytes() -> int:
+    """Return the memory one logged control instant takes (bytes)."""
+    return sum(int(np.prod(shape)) * np.dtype(dtype).itemsize
+               for shape, dtype in LOG_COLUMNS.values())
+
+
 def empty_log(rows: int) -> Dict[str, np.ndarray]:
     """
     Return the columns of a log of ``rows`` control instants.
 
     Float columns start as NaN (a row never filled reads as missing), integer
-    columns as 0.
+    columns as 0.  ValueError if ``rows`` is negative or the log would take
+    more than half of this machine's memory (say, ``--duration 1e12``).
     """
     if rows < 0:
         raise ValueError(f'rows must be >= 0, got {rows}')
+    needed, memory = rows * row_bytes(), _memory()
+    if needed > memory / 2:
+        raise ValueError(f'a log of {rows:.3g} control instants needs {needed / 2**30:.3g} GiB, '
+                         f'more than half of the {memory / 2**30:.3g} GiB of this machine; '
+                         'give a shorter duration')
     return {name: np.full((rows, *shape), math.nan) if dtype is float
             else np.zeros((rows, *shape), dtype=dtype)
             for name, (shape, dtype) in LOG_COLUMNS.items()}
+
+
+def _memory() -> float:
+    """Return the physical memory of this machine (bytes; inf where unknown)."""
+    try:
+        return float(os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_PHYS_PAGES'))
+    except (AttributeError, ValueError, OSError):
+        return math.inf
 
 
 def grown(log: Dict[str, np.ndarray]) -> Dict[str, np.ndarray]:

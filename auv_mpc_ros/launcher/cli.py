@@ -38,9 +38,10 @@ from auv_mpc_ros.launcher.composition import EXECUTORS, run_in_process
 from auv_mpc_ros.launcher.processes import run_processes
 from auv_mpc_ros.launcher.run import Run
 from auv_mpc_ros.nodes import qos
-from auv_mpc_ros.nodes.params import ParameterError
+from auv_mpc_ros.nodes.params import check_ros_arguments, error_line, ParameterError
 import rclpy
 from rclpy.context import Context
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
@@ -93,26 +94,27 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Entry point of ``auv_mpc_launch``; 0 on success or Ctrl-C, 2 on bad arguments."""
+    """Entry point of ``auv_mpc_launch``; 0 on success or Ctrl-C, 2 on bad input, 1 on failure."""
     argv = sys.argv if argv is None else ['auv_mpc_launch', *argv]
-    args = parse_args(remove_ros_args(argv)[1:])
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     try:
+        check_ros_arguments(argv)
+        args = parse_args(remove_ros_args(argv)[1:])
         run = Run(args, args.params_file or default_params_file())
-    except (OSError, ValueError) as error:
-        print(f'auv_mpc_launch: {error}', file=sys.stderr)
+    except (OSError, ValueError, _rclpy.RCLError) as error:
+        print(f'auv_mpc_launch: error: {error_line(error)}', file=sys.stderr)
         return 2
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     # Ctrl-C and SIGTERM only set a flag: the loop ends, the nodes are torn down
     # and the log is written while the context is still valid (rclpy's own handler
     # would invalidate it under a running callback).
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, run.request_stop)
     context = Context()
-    rclpy.init(args=argv, context=context, signal_handler_options=SignalHandlerOptions.NO)
     try:
+        rclpy.init(args=argv, context=context, signal_handler_options=SignalHandlerOptions.NO)
         (run_processes if args.processes else run_in_process)(run, context)
-    except ParameterError as error:
-        print(f'auv_mpc_launch: {error}', file=sys.stderr)
+    except (ParameterError, _rclpy.RCLError) as error:
+        print(f'auv_mpc_launch: error: {error_line(error)}', file=sys.stderr)
         return 1
     finally:
         rclpy.try_shutdown(context=context)

@@ -77,14 +77,16 @@ def child_command(name: str, run: Run, params_file: Path) -> List[str]:
 
 def stop_children(children: Sequence[subprocess.Popen]) -> None:
     """
-    SIGINT every child, wait up to :data:`CHILD_GRACE` s, then kill what is left.
+    SIGTERM every child, wait up to :data:`CHILD_GRACE` s, then kill what is left.
 
     The children run in their own session, so a Ctrl-C in the terminal reaches
-    only the launcher, and each child gets exactly one SIGINT from here.
+    only the launcher, and each child gets exactly one SIGTERM from here: a node
+    shuts down cleanly on it, and one still loading its modules ends at once
+    (a SIGINT there would print a KeyboardInterrupt traceback).
     """
     for child in children:
         if child.poll() is None:
-            child.send_signal(signal.SIGINT)
+            child.send_signal(signal.SIGTERM)
     deadline = time.monotonic() + CHILD_GRACE
     for child in children:
         try:

@@ -21,7 +21,6 @@ multi-process (:mod:`~auv_mpc_ros.launcher.processes`) modes.
 """
 
 import argparse
-import json
 import math
 from pathlib import Path
 import sys
@@ -33,18 +32,23 @@ from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, run_report, \
     trajectory_metrics
 from auv_mpc_ros.core.plotting import plot_trajectory, write_csv
+from auv_mpc_ros.core.run_files import check_writable, write_json
 from auv_mpc_ros.core.scenarios import load_scenario, Scenario, SETPOINT_NAMES
+from auv_mpc_ros.core.setpoint_range import check_setpoints
 from auv_mpc_ros.core.simulation import control_steps
 from auv_mpc_ros.core.vehicle import Setpoints
 from auv_mpc_ros.launcher.mission import held_scenario, Mission, status_line
 from auv_mpc_ros.nodes.params import PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
+from auv_mpc_ros.nodes.qos import checked_namespace
 import numpy as np
 import rclpy
 from rclpy.executors import Executor
 
 #: Seconds between two status lines.
 STATUS_PERIOD = 1.0
+#: Most log rows preallocated (a longer run grows its log as it goes).
+PREALLOCATED_ROWS = 65536
 
 
 def mission_scenario(args: argparse.Namespace, params: Mapping, plant: str) -> Scenario:
@@ -73,12 +77,24 @@ class Run:
     """
 
     def __init__(self, args: argparse.Namespace, params_file: Path):
-        """Read the params file and settle the scenario and the number of instants."""
+        """
+        Check the arguments, read the params file, settle the scenario and its instants.
+
+        Raises ValueError or OSError saying what is wrong (a bad namespace, a set
+        point outside the controllers' ``setpoint.min/max``, an ``--out`` that
+        cannot be written), before anything runs.
+        """
         self.args = args
+        args.namespace = checked_namespace(args.namespace)
+        if args.out is not None:
+            check_writable(args.out)
         self.params_file = params_file
         self.params = load_params(params_file, args.namespace)
         self.plant = args.plant or self.params[PLANT_NODE]['plant']
         self.scenario = mission_scenario(args, self.params, self.plant)
+        check_setpoints({name: self.scenario.schedule.axis(name).values
+                         for name in SETPOINT_NAMES}, self.params,
+                        f'--scenario {args.scenario}' if args.scenario else 'held set point')
         self.period = self.params[node_name(AXES[0])]['control_period']
         open_ended = args.duration is None and args.scenario is None
         duration = args.duration if args.duration is not None else self.scenario.duration
@@ -90,7 +106,7 @@ class Run:
     @property
     def capacity(self) -> int:
         """Rows to preallocate for the log (an open-ended run grows it)."""
-        return (self.steps or 1024) + 1
+        return min(self.steps or 1024, PREALLOCATED_ROWS) + 1
 
     def request_stop(self, signum: int, frame) -> None:
         """Signal handler (SIGINT, SIGTERM): end the run at the next spin."""
@@ -131,8 +147,7 @@ class Run:
         missing = int(np.isnan(trajectory.measured[:, 0]).sum())
         if not missing:  # as auv_mpc_sim: metrics.json and the table
             metrics = trajectory_metrics(trajectory, limits)
-            with open(self.args.out / 'metrics.json', 'w') as stream:
-                json.dump(run_report(trajectory, metrics), stream, indent=2)
+            write_json(self.args.out / 'metrics.json', run_report(trajectory, metrics))
             print(metrics_table(metrics), file=sys.stderr)
         print(f'wrote {rows} control instants to {self.args.out}'
               + (f' ({missing} not received: the log fell behind; no metrics)'

@@ -24,14 +24,17 @@ Also here: the helpers that run the nodes (:func:`run_node`, :func:`spin_until`,
 
 from dataclasses import dataclass
 import math
+from pathlib import Path
 import re
 import signal
 import sys
 import time
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
+from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
 from auv_mpc_ros.core.autopilot import AXES, node_name
-from auv_mpc_ros.core.config import load_params, read_params_file
+from auv_mpc_ros.core.config import default_params_file, load_params, PACKAGE, \
+    PARAMS_FILE_NAME, read_params_file, unknown_parameters
 from auv_mpc_ros.nodes import qos
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
@@ -239,6 +242,25 @@ def node_specs(node: str) -> Dict[str, ParamSpec]:
     raise ValueError(f'no parameter table for node {node!r}')
 
 
+def installed_params_file() -> Path:
+    """
+    Return the package's own ``config/auv_mpc.yaml``, found through the ament index.
+
+    ``get_package_share_directory`` over ``AMENT_PREFIX_PATH`` (a colcon or apt
+    install, or a pip install with the variable set); without the variable, the
+    ament index that a pip install writes under ``sys.prefix``; in a source
+    checkout that is not installed, its own ``config/``.
+    """
+    try:
+        share = Path(get_package_share_directory(PACKAGE))
+    except (PackageNotFoundError, EnvironmentError):
+        marker = Path(sys.prefix) / 'share' / 'ament_index' / 'resource_index' / 'packages'
+        if not (marker / PACKAGE).is_file():
+            return default_params_file()
+        share = Path(sys.prefix) / 'share' / PACKAGE
+    return share / 'config' / PARAMS_FILE_NAME
+
+
 class ParameterError(ValueError):
     """A parameter value that a node cannot start with; the message names the parameter."""
 
@@ -247,14 +269,21 @@ def declare_parameters(node: Node, table_name: str) -> Dict[str, Any]:
     """
     Declare every parameter of ``table_name`` on ``node`` and return the values.
 
-    Defaults come from the installed params file (its ``/**`` block included);
+    Defaults come from the installed params file (:func:`installed_params_file`,
+    its ``/**`` block included); unknown keys in the ``--params-file`` arguments
+    that reach this node are logged as warnings with the nearest known key;
     overrides (``--params-file``, ``-p``, ``parameter_overrides``) are checked
     by rclpy against the descriptors.  A params-file entry the table does not
     describe yet is declared read-only with its type only.  Raises
     :class:`ParameterError` naming the parameter when a value is out of range
     or of the wrong type.
     """
-    defaults = load_params()[table_name]
+    installed = load_params(installed_params_file())
+    defaults = installed[table_name]
+    for path in params_files():
+        for message in unknown_parameters(read_params_file(path), installed,
+                                          node.get_namespace(), path, table_name):
+            node.get_logger().warn(message)
     specs = node_specs(table_name)
     values = {}
     for name in {**specs, **defaults}:

@@ -1,0 +1,54 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+The console scripts' common entry: Ctrl-C while the program loads exits quietly.
+
+Every executable of ``setup.py`` is installed as a console script that calls
+:func:`main`; :func:`main` looks up the real target by the executable's name
+in the ``auv_mpc_ros.executables`` entry-point group (the same table) and
+imports it.  The import of rclpy, numpy and the MPC core takes a second or
+so; a SIGINT in that window would otherwise end in a KeyboardInterrupt
+traceback.  Here it exits with status 130 (128 + SIGINT) and no traceback.
+"""
+
+from importlib.metadata import entry_points
+from pathlib import Path
+import sys
+from typing import Optional
+
+#: Entry-point group that maps each executable to its ``module:function``.
+GROUP = 'auv_mpc_ros.executables'
+#: Exit status of a program stopped by SIGINT before it could handle it.
+INTERRUPTED = 130
+
+
+def main(name: Optional[str] = None) -> int:
+    """Run the executable ``name`` (default: this program's name); 130 on an early Ctrl-C."""
+    name = name or Path(sys.argv[0]).name
+    try:
+        matches = entry_points(group=GROUP, name=name)
+        if not matches:
+            print(f'{name}: not an executable of auv_mpc_ros (reinstall the package?)',
+                  file=sys.stderr)
+            return 1
+        target = next(iter(matches)).load()
+        return target()
+    except KeyboardInterrupt:
+        return INTERRUPTED
+
+
+if __name__ == '__main__':
+    sys.exit(main(sys.argv.pop(1)) if len(sys.argv) > 1 else 1)
