@@ -14,12 +14,14 @@
 
 import csv
 import json
+import math
 from pathlib import Path
 import subprocess
 import sys
 
 from auv_mpc_ros.core.autopilot import AXES
 from auv_mpc_ros.core.plotting import csv_header
+from auv_mpc_ros.core.run_files import write_json
 from auv_mpc_ros.sim_cli import main
 import pytest
 
@@ -102,3 +104,17 @@ def test_a_diverging_loop_is_reported(tmp_path, capsys):
                  str(params), '--out', str(tmp_path / 'x')]) == 1
     err = capsys.readouterr().err
     assert err.startswith('auv_mpc_sim: error: the closed loop diverged: ')
+
+
+def _refuse(token):
+    raise ValueError(f'bare {token} in JSON')
+
+
+def test_metrics_json_is_strict_json(tmp_path):
+    write_json(tmp_path / 'm.json', {'a': math.nan, 'b': [1.0, math.inf], 'c': {'d': -math.inf}})
+    assert json.loads((tmp_path / 'm.json').read_text(), parse_constant=_refuse) == {
+        'a': None, 'b': [1.0, None], 'c': {'d': None}}
+    out = tmp_path / 'run'
+    assert main(['--scenario', 'paper-speed', '--plant', 'linear', '--duration', '10',
+                 '--out', str(out), '--no-plots']) == 0
+    json.loads((out / 'metrics.json').read_text(), parse_constant=_refuse)
