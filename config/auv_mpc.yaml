@@ -5,38 +5,10 @@
 # heading clockwise from north; a positive rudder yaws to port, a positive stern plane
 # pitches the nose down.
 
-# "/**" holds what every node shares; "/**/<node>" matches that node in any namespace
-# (the nodes run in /auv by default).
-
-/**:
-  ros__parameters:
-    control_period: 0.2          # s, MPC sample time Ts (Table II) and lockstep period
-    lockstep: false              # true: deterministic sim-time lockstep (the launcher's
-                                 # default); false: real time, controllers on 5 Hz timers
-    plausibility:                # the states a REMUS 100 can report (core/state_integrity.py);
-                                 # a controller rejects a finite state outside them like a NaN
-                                 # one (docs/failure_modes.md); the plant does not use them
-      position_max: 1000000.0    # m, |north| and |east| from the origin
-      depth_min: -5.0            # m: 5 m above the surface (a wave crest, a noisy sensor)
-      depth_max: 300.0           # m, 3x the 100 m rating (the envelope failsafe acts at 105 m)
-      speed_max: 5.0             # m/s, |u|: 2x the 2.5 m/s the 11 N propeller gives
-      cross_speed_max: 3.0       # m/s, |v| and |w|
-      rate_max: 3.0              # rad/s, |p|, |q| and |r| (the agile linear model: 0.7 rad/s)
-      fin_max: 0.35              # rad, |rudder| and |stern_plane| positions: 20 deg, above the
-                                 # 13.6 deg (0.237 rad) fin stops
-      thrust_min: -5.0           # N (the propeller gives [0, 11] N)
-      thrust_max: 20.0           # N
-    state_integrity:             # how controllers judge the stamps of odom and actuators
-      future_tolerance: 0.2      # s a stamp may lead the controller's clock (real or sim time;
-                                 # not checked in lockstep, where stamps are sim time)
-      restart_jump: 1.0          # s: a backward stamp jump at least this large may be a
-                                 # restarted plant (smaller ones are late or duplicate copies)
-      restart_messages: 3        # consecutive states on the earlier timeline, none from the old
-                                 # one in between, that confirm the restart ...
-      restart_persistence: 0.5   # s (steady clock) ... over at least this long: a burst of late
-                                 # copies is no restart (a lockstep plant repeats its instant
-                                 # every 0.02 s while it waits)
-      reset_interval: 5.0        # s (steady clock) between two controller resets at most
+# "/**/<node>" matches that node in any namespace (the nodes run in /auv by default);
+# "/**", at the end, holds what every node shares.  rcl applies sections in file order, a
+# later one winning, and `-p name:=value` joins "/**": keeping "/**" last lets `-p` win
+# (docs/ros_interface.md, "Parameter precedence").
 
 /**/plant_simulator:
   ros__parameters:
@@ -212,3 +184,33 @@
     setpoint:
       min: 0.0                   # m
       max: 100.0                 # m, REMUS 100 depth rating
+
+/**:
+  ros__parameters:
+    control_period: 0.2          # s, MPC sample time Ts (Table II) and lockstep period
+    lockstep: false              # true: deterministic sim-time lockstep (the launcher's
+                                 # default); false: real time, controllers on 5 Hz timers
+    plausibility:                # the states a REMUS 100 can report (core/state_integrity.py);
+                                 # a controller rejects a finite state outside them like a NaN
+                                 # one (docs/failure_modes.md); the plant does not use them
+      position_max: 1000000.0    # m, |north| and |east| from the origin
+      depth_min: -5.0            # m: 5 m above the surface (a wave crest, a noisy sensor)
+      depth_max: 300.0           # m, 3x the 100 m rating (the envelope failsafe acts at 105 m)
+      speed_max: 5.0             # m/s, |u|: 2x the 2.5 m/s the 11 N propeller gives
+      cross_speed_max: 3.0       # m/s, |v| and |w|
+      rate_max: 3.0              # rad/s, |p|, |q| and |r| (the agile linear model: 0.7 rad/s)
+      fin_max: 0.35              # rad, |rudder| and |stern_plane| positions: 20 deg, above the
+                                 # 13.6 deg (0.237 rad) fin stops
+      thrust_min: -5.0           # N (the propeller gives [0, 11] N)
+      thrust_max: 20.0           # N
+    state_integrity:             # how controllers judge the stamps of odom and actuators
+      future_tolerance: 0.2      # s a stamp may lead the controller's clock (real or sim time;
+                                 # not checked in lockstep, where stamps are sim time)
+      restart_jump: 1.0          # s: a backward stamp jump at least this large may be a
+                                 # restarted plant (smaller ones are late or duplicate copies)
+      restart_messages: 3        # consecutive states on the earlier timeline, none from the old
+                                 # one in between, that confirm the restart ...
+      restart_persistence: 0.5   # s (steady clock) ... over at least this long: a burst of late
+                                 # copies is no restart (a lockstep plant repeats its instant
+                                 # every 0.02 s while it waits)
+      reset_interval: 5.0        # s (steady clock) between two controller resets at most
