@@ -217,3 +217,22 @@ def test_bad_ros_arguments_exit_1_with_one_line(tmp_path, module, text, ros_args
     lines = process.stderr.strip().splitlines()
     assert process.returncode == 1 and len(lines) == 1, process.stderr
     assert named in lines[0] and 'Traceback' not in process.stderr
+
+
+@pytest.mark.parametrize('name, node_name_, value', [
+    ('limits.input_max', 'steering_controller', 0.3),    # above the 0.237 rad fins
+    ('failsafe.command', 'depth_controller', -0.5),      # beyond the fins too
+    ('limits.input_max', 'speed_controller', 20.0),      # above the 11 N propeller
+    ('setpoint.max', 'depth_controller', 500.0),         # below the 100 m rating
+])
+def test_ranges_come_from_the_vehicle_envelope(context, name, node_name_, value):
+    node = make_node(context, node_name_)
+    try:
+        descriptor = node.describe_parameter(name)
+        low, high = (descriptor.floating_point_range[0].from_value,
+                     descriptor.floating_point_range[0].to_value)
+        assert not low <= value <= high
+        assert (low, high) in ((-0.237, 0.237), (0.0, 11.0), (0.0, 100.0))
+        assert not node.set_parameters([Parameter(name, value=value)])[0].successful
+    finally:
+        node.destroy_node()

@@ -22,19 +22,20 @@ Also here: the helpers that run the nodes (:func:`run_node`, :func:`spin_until`,
 :func:`params_files`).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 from pathlib import Path
 import re
 import signal
 import sys
 import time
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
 from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.config import default_params_file, load_params, PACKAGE, \
     PARAMS_FILE_NAME, read_params_file, unknown_parameters
+from auv_mpc_ros.core.plants import actuator_limits
 from auv_mpc_ros.nodes import qos
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
@@ -260,6 +261,36 @@ def installed_params_file() -> Path:
     return share / 'config' / PARAMS_FILE_NAME
 
 
+def envelope_ranges(params: Mapping[str, Mapping[str, Any]],
+                    node: str) -> Dict[str, Tuple[float, float]]:
+    """
+    Return the accepted range of the parameters of ``node`` that the vehicle bounds.
+
+    Input limits and failsafe commands stay within the actuators of the vehicle
+    file (``plant_simulator.vehicle``: fins +/- ``fin_max``, thrust
+    ``thrust_min`` .. ``thrust_max``); set-point bounds (and the depth limit)
+    within the shipped ``setpoint.max``, the vehicle's rating.  These replace
+    the table's wider ranges, so a params file or ``ros2 param set`` cannot ask
+    a controller for a 0.5 rad rudder or a 500 m dive.
+
+    :param params: the installed params (:func:`~auv_mpc_ros.core.config.load_params`).
+    """
+    if node == PLANT_NODE:
+        return {}
+    limits = actuator_limits(params[PLANT_NODE])
+    axis = node[:-len('_controller')]
+    inputs = (limits.thrust_min, limits.thrust_max) if axis == 'speed' \
+        else (-limits.fin_max, limits.fin_max)
+    ranges = {name: inputs for name in ('limits.input_min', 'limits.input_max',
+                                        'failsafe.command')}
+    rating = params[node].get('setpoint.max')
+    if rating is not None:
+        ranges.update({name: (0.0, float(rating)) for name in ('setpoint.min', 'setpoint.max')})
+    if axis == 'depth':
+        ranges['limits.depth_min'] = (0.0, float(rating))
+    return ranges
+
+
 class ParameterError(ValueError):
     """A parameter value that a node cannot start with; the message names the parameter."""
 
@@ -272,7 +303,8 @@ def declare_parameters(node: Node, table_name: str) -> Dict[str, Any]:
     its ``/**`` block included); unknown keys in the ``--params-file`` arguments
     that reach this node are logged as warnings with the nearest known key;
     overrides (``--params-file``, ``-p``, ``parameter_overrides``) are checked
-    by rclpy against the descriptors.  A params-file entry the table does not
+    by rclpy against the descriptors, whose ranges are narrowed to the vehicle
+    (:func:`envelope_ranges`).  A params-file entry the table does not
     describe yet is declared read-only with its type only.  Raises
     :class:`ParameterError` naming the parameter when a value is out of range
     or of the wrong type.
@@ -284,6 +316,7 @@ def declare_parameters(node: Node, table_name: str) -> Dict[str, Any]:
                                           node.get_namespace(), path, table_name):
             node.get_logger().warn(message)
     specs = node_specs(table_name)
+    envelope = envelope_ranges(installed, table_name)
     values = {}
     for name in {**specs, **defaults}:
         if name not in defaults:
@@ -291,6 +324,8 @@ def declare_parameters(node: Node, table_name: str) -> Dict[str, Any]:
                                  'params file')
         spec = describe(table_name, name) or ParamSpec(type(defaults[name]), _UNDESCRIBED,
                                                        read_only=True)
+        if name in envelope:
+            spec = replace(spec, low=envelope[name][0], high=envelope[name][1])
         try:
             values[name] = node.declare_parameter(
                 name, defaults[name], spec.descriptor(name, defaults[name])).value
