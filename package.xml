@@ -25,10 +25,12 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numba</exec_depend>
-  <!-- DAQP (dual active-set QP solver, chosen by bench/bench_qp.py) has no apt package.
-       The key follows rosdistro's "<name>-pip" convention; if your rosdep sources do not
-       know it, `pip install daqp` (setup.py declares it too). -->
-  <exec_depend>python3-daqp-pip</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <!-- Two dependencies have no rosdep key (rosdep install would fail on a made-up one), so
+       they come from pip, as setup.py declares them: `pip install daqp rosbags`.
+       DAQP is the QP solver (chosen by bench/bench_qp.py); rosbags writes the MCAP bags of
+       `auv_mpc_launch --bag` and `auv_mpc_sim --bag`. -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

@@ -52,7 +52,14 @@ sys.exit(main({name!r}))
 
 
 def _ros2_run_launchers():
-    """Write one tiny executable per entry point, outside the source tree, for lib/."""
+    """
+    Write one tiny executable per entry point, outside the source tree, for lib/.
+
+    Only when a wheel is built (pip): colcon installs the console scripts in
+    lib/auv_mpc_ros itself (setup.cfg) and wants data_files relative to the source.
+    """
+    if 'bdist_wheel' not in sys.argv:
+        return []
     folder = tempfile.mkdtemp(prefix='auv_mpc_ros_ros2_run_')
     atexit.register(shutil.rmtree, folder, ignore_errors=True)
     paths = []
@@ -74,6 +81,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/launch', glob('launch/*.launch.py')),
         ('share/' + PACKAGE + '/config/vehicles', glob('config/vehicles/*.yaml')),
         ('lib/' + PACKAGE, _ros2_run_launchers()),
     ],
@@ -85,7 +93,8 @@ setup(
         'pyyaml>=6.0',
         'matplotlib>=3.6',
         'numba>=0.59',
-        'daqp>=0.5',  # package.xml: rosdep key python3-daqp-pip
+        'daqp>=0.5',      # pip only (package.xml says why)
+        'rosbags>=0.11',  # --bag: rosbag2 MCAP bags; pip only
     ],
     extras_require={
         # The ROS 2 Jazzy wheels from PyPI, for machines without ROS from apt.

@@ -85,6 +85,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--scenarios-file', help='scenario file (default: '
                         'config/scenarios.yaml beside the params file)')
     parser.add_argument('--no-plots', action='store_true', help='skip the PNG figures')
+    parser.add_argument('--bag', type=Path, help='also write the run as a rosbag2 MCAP bag '
+                        'in this new folder (needs rclpy)')
     parser.add_argument('--progress', choices=('auto', 'always', 'never'), default='auto',
                         help='progress bar on stderr (auto: only on a terminal)')
     return parser
@@ -122,6 +124,8 @@ def _run(args: argparse.Namespace) -> int:
                     params, str(args.schedule or f'scenario {scenario.name}'))
     control_steps(args.duration or scenario.duration,
                   params[node_name(AXES[0])]['control_period'])  # before any file is made
+    if args.bag is not None and args.bag.exists() and any(args.bag.iterdir()):
+        raise ValueError(f'--bag {args.bag}: already exists; give a new folder')
     out = check_writable(args.out if args.out is not None
                          else Path('runs') / f'{scenario.name}_{plant_name}')
     show_progress = {'auto': sys.stderr.isatty(), 'always': True, 'never': False}[args.progress]
@@ -135,6 +139,10 @@ def _run(args: argparse.Namespace) -> int:
     if not args.no_plots:
         plot_trajectory(trajectory, out, limits)
     write_json(out / 'metrics.json', run_report(trajectory, metrics))
+    if args.bag is not None:
+        from auv_mpc_ros.bag import write_trajectory_bag  # ROS only when asked for
+        messages = write_trajectory_bag(trajectory, args.bag)
+        print(f'wrote {messages} messages to the bag {args.bag}/')
     print(f'{scenario.name} on {plant_name}: {trajectory.duration:g} s simulated in '
           f'{trajectory.wall_time:.3f} s ({trajectory.real_time_factor:.0f}x real time); '
           f'wrote {out}/')

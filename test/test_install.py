@@ -80,6 +80,8 @@ def test_colcon_build_installs_every_executable_in_the_ament_layout(tmp_path):
         cwd=tmp_path, env=environment, capture_output=True, text=True, timeout=600)
     assert build.returncode == 0, build.stdout + build.stderr
     install = tmp_path / 'install' / PACKAGE
+    # Nothing is written into the source tree (it once got build/ros2_run).
+    assert not (source / 'build').exists() and not list(source.glob('*.egg-info'))
     for name in EXECUTABLES:
         assert os.access(install / 'lib' / PACKAGE / name, os.X_OK), name
     assert (install / 'share' / 'ament_index' / 'resource_index' / 'packages'

@@ -77,6 +77,8 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser.add_argument('--namespace', default='/' + qos.NAMESPACE, help='node namespace')
     parser.add_argument('--out', type=Path, default=None,
                         help='directory for trajectory.csv and the PNG plots')
+    parser.add_argument('--bag', type=Path, default=None,
+                        help='record the run as a rosbag2 MCAP bag in this new folder')
     parser.add_argument('--quiet', action='store_true', help='no status line')
     args = parser.parse_args(argv)
     if args.scenario is not None and any(

@@ -162,6 +162,10 @@ def run_in_process(run: Run, context: Context) -> float:
     """Run the four nodes and the mission on one executor here; return the wall time (s)."""
     nodes, executor = compose(context, run.params_file, run.scenario, run.args.sim_time,
                               run.plant, run.args.namespace, run.capacity, run.args.executor)
+    recorder = run.recorder(context)
+    if recorder is not None:
+        nodes['bag_recorder'] = recorder
+        executor.add_node(recorder)
     wall_time = 0.0
     try:
         wall_time = spin(run, executor, nodes['mission'], nodes[PLANT_NODE])

@@ -102,6 +102,9 @@ def run_processes(run: Run, context: Context) -> float:
                       from_topics=True, namespace=run.args.namespace, context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(mission)
+    recorder = run.recorder(context)
+    if recorder is not None:
+        executor.add_node(recorder)
     children: List[subprocess.Popen] = []
     wall_time = 0.0
     with tempfile.TemporaryDirectory(prefix='auv_mpc_launch_') as folder:
@@ -116,4 +119,6 @@ def run_processes(run: Run, context: Context) -> float:
             run.finish(mission, wall_time)
             executor.shutdown()
             mission.destroy_node()
+            if recorder is not None:
+                recorder.destroy_node()
     return wall_time

@@ -27,6 +27,7 @@ import sys
 import time
 from typing import Mapping, Optional
 
+from auv_mpc_ros.bag import BagRecorder
 from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, run_report, \
@@ -88,6 +89,8 @@ class Run:
         args.namespace = checked_namespace(args.namespace)
         if args.out is not None:
             check_writable(args.out)
+        if args.bag is not None and args.bag.exists() and any(args.bag.iterdir()):
+            raise ValueError(f'--bag {args.bag}: already exists; give a new folder')
         self.params_file = params_file
         self.params = load_params(params_file, args.namespace)
         self.plant = args.plant or self.params[PLANT_NODE]['plant']
@@ -107,6 +110,13 @@ class Run:
     def capacity(self) -> int:
         """Rows to preallocate for the log (an open-ended run grows it)."""
         return min(self.steps or 1024, PREALLOCATED_ROWS) + 1
+
+    def recorder(self, context) -> Optional[BagRecorder]:
+        """Return the ``--bag`` recorder node (None without ``--bag``)."""
+        if self.args.bag is None:
+            return None
+        return BagRecorder(self.args.bag, self.args.namespace, self.args.sim_time,
+                           context=context)
 
     def request_stop(self, signum: int, frame) -> None:
         """Signal handler (SIGINT, SIGTERM): end the run at the next spin."""
