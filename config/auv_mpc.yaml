@@ -64,7 +64,11 @@
       disturbance_std: 0.3       # N per sample: the thrust needed changes fast in a dive
       measurement_std:           # sensor noise of each model state
         u: 0.01                    # m/s
+    controller:
+      kind: mpc                  # mpc (the Laguerre MPC) | classical (PID autopilot below)
     mpc:
+      form: discrete             # discrete (Laguerre DMPC) | continuous (the paper's
+                                 # eq. 14-15 flown at control_period, continuous.* below)
       laguerre_pole: 0.5         # discrete Laguerre pole a, 0 <= a < 1
       laguerre_terms: 5          # N (Table II control horizon)
       prediction_horizon: 50     # Np (Table II)
@@ -73,6 +77,10 @@
     continuous:
       laguerre_pole: 1.0         # 1/s, continuous Laguerre pole p (design report)
       prediction_time: 10.0      # s, Tp (= 50 x 0.2 s)
+    classical:                   # controller.kind classical (core/classical.py): speed PI
+      bandwidth: 0.5             # rad/s, closed-loop natural frequency (pole placement)
+      damping: 1.0
+      anti_windup: true          # conditional integration at the thrust limits
     limits:
       input_min: 0.0             # N
       input_max: 11.0            # N
@@ -102,7 +110,11 @@
         r: 0.002                   # rad/s
         psi: 0.002                 # rad
         rudder: 0.001              # rad (fin position feedback)
+    controller:
+      kind: mpc                  # mpc (the Laguerre MPC) | classical (PID autopilot below)
     mpc:
+      form: discrete             # discrete (Laguerre DMPC) | continuous (the paper's
+                                 # eq. 14-15 flown at control_period, continuous.* below)
       laguerre_pole: 0.5
       laguerre_terms: 5
       prediction_horizon: 50
@@ -111,6 +123,13 @@
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
+    classical:                   # controller.kind classical: heading PID on the Nomoto model
+      bandwidth: 0.5             # rad/s, closed-loop natural frequency (pole placement)
+      damping: 1.0
+      integral_ratio: 0.1        # K_i = 0.1 w K_p (the w/10 rule)
+      anti_windup: true          # conditional integration at the rudder limits
+      reference_bandwidth: 0.4   # rad/s, second-order heading reference model
+      turn_rate_max: 0.2         # rad/s, reference turn-rate limit
     limits:
       input_min: -0.237          # rad
       input_max: 0.237           # rad
@@ -137,7 +156,11 @@
         z: 0.02                    # m (pressure sensor)
         theta: 0.002               # rad
         stern_plane: 0.001         # rad (fin position feedback)
+    controller:
+      kind: mpc                  # mpc (the Laguerre MPC) | classical (PID autopilot below)
     mpc:
+      form: discrete             # discrete (Laguerre DMPC) | continuous (the paper's
+                                 # eq. 14-15 flown at control_period, continuous.* below)
       laguerre_pole: 0.5
       laguerre_terms: 5
       prediction_horizon: 50
@@ -147,6 +170,13 @@
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
+    classical:                   # controller.kind classical: depth PI -> pitch PID cascade
+      bandwidth: 1.2             # rad/s, pitch loop (must exceed the 0.84 rad/s restoring
+                                 # frequency of remus100's pitch)
+      damping: 1.0
+      integral_ratio: 0.1        # K_i = 0.1 w K_p in both loops
+      anti_windup: true          # false: the depth integrator winds up in a long dive
+      outer_ratio: 0.2           # depth-loop bandwidth = 0.2 x the pitch loop's
     limits:
       input_min: -0.237          # rad
       input_max: 0.237           # rad

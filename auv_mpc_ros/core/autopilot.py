@@ -29,6 +29,8 @@ from typing import Any, Callable, Dict, Mapping, Optional, Tuple
 
 import numpy as np
 
+from .classical import classical_law
+from .continuous import continuous_from_params
 from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
 from .estimator import DisturbanceKalmanFilter
 from .models import (
@@ -241,7 +243,30 @@ def controller_from_params(axis: str, params: Mapping,
         raise ValueError(f'{node_name(axis)} model.* parameters: {error}') from None
     except KeyError as error:
         raise ValueError(f'missing parameter: {error.args[0]}') from None
-    return Controller(model, settings, limits, state_limits, wrap_output=spec.wrap_output)
+    kind = params.get('controller.kind', 'mpc')
+    if kind not in CONTROLLER_KINDS:
+        raise ValueError(f'{node_name(axis)}: controller.kind must be one of '
+                         f'{sorted(CONTROLLER_KINDS)}, got {kind!r}')
+    return CONTROLLER_KINDS[kind](axis, params, model, settings, limits, state_limits, speed)
+
+
+def _mpc_law(axis: str, params: Mapping, model: LinearModel, settings: MpcSettings,
+             limits: InputLimits, state_limits, speed: float):
+    form = params.get('mpc.form', 'discrete')
+    if form not in MPC_FORMS:
+        raise ValueError(f'{node_name(axis)}: mpc.form must be one of {sorted(MPC_FORMS)}, '
+                         f'got {form!r}')
+    return MPC_FORMS[form](params, model, settings, limits, state_limits,
+                           AXIS_SPECS[axis].wrap_output)
+
+
+#: The MPC of each ``mpc.form``: the discrete Laguerre law, or the paper's continuous one.
+MPC_FORMS = {'discrete': lambda params, *design: Controller(*design),
+             'continuous': continuous_from_params}
+
+#: The control law of each ``controller.kind``: the MPC (``mpc.form`` discrete or
+#: continuous) or the classical autopilot of :mod:`auv_mpc_ros.core.classical`.
+CONTROLLER_KINDS = {'mpc': _mpc_law, 'classical': classical_law}
 
 
 def build_axis_controller(axis: str, params: Mapping) -> AxisController:

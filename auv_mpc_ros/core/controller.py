@@ -182,25 +182,43 @@ class Controller:
         self.limits = limits
         self.state_limits = tuple(state_limits)
         self.wrap_output = wrap_output
-        self.design: MpcDesign = design_discrete(
-            model.discretise(settings.sample_time), settings.laguerre_pole,
-            settings.laguerre_terms, settings.prediction_horizon,
-            R=settings.input_rate_weight / settings.output_weight)
+        self.design: MpcDesign = self._design()
         self.output_index = int(np.flatnonzero(model.C[0])[0])
         self._build_constraints()
         self.reset()
+
+    def _design(self) -> MpcDesign:
+        """Design the unconstrained law (here the discrete one on the ZOH model)."""
+        settings = self.settings
+        return design_discrete(
+            self.model.discretise(settings.sample_time), settings.laguerre_pole,
+            settings.laguerre_terms, settings.prediction_horizon,
+            R=settings.input_rate_weight / settings.output_weight)
+
+    def _sampled_prediction(self):
+        """
+        Return the plan's future at the samples m = 1 .. Np as (rates, free, forced).
+
+        Delta u(k+i) = rates[i] @ eta for i = 0 .. Np-1 (rates[0] is the move
+        applied now) and x_m(k+m) = x_m(k) + free[m-1] @ x + forced[m-1] @ eta.
+        """
+        design, n_m = self.design, self.model.n_states
+        prediction = discrete_prediction(design.A, design.B, design.A_laguerre, design.L0,
+                                         int(design.horizon))
+        return (prediction.rates, np.cumsum(prediction.state_free[:, :n_m, :], axis=0),
+                np.cumsum(prediction.state_forced[:, :n_m, :], axis=0))
 
     def _build_constraints(self) -> None:
         """Precompute G eta <= h0 + Hx [x; x_m; u_prev] for all constraints."""
         design, n_m = self.design, self.model.n_states
         n, terms = design.A.shape[0], design.terms
-        prediction = discrete_prediction(design.A, design.B, design.A_laguerre, design.L0,
-                                         int(design.horizon))
-        Np = prediction.rates.shape[0]
+        rates, free, forced = self._sampled_prediction()
+        self._first_move = rates[0]
+        Np = rates.shape[0]
         context = n + n_m + 1  # the right-hand side depends on [x; x_m; u_prev]
-        rate_rows = np.vstack([prediction.rates, -prediction.rates])
+        rate_rows = np.vstack([rates, -rates])
         rate_rhs = np.full(2 * Np, self.limits.rate)
-        cumulative = np.cumsum(prediction.rates, axis=0)
+        cumulative = np.cumsum(rates, axis=0)
         input_rows = np.vstack([cumulative, -cumulative])
         input_rhs = np.concatenate([np.full(Np, self.limits.upper),
                                     np.full(Np, -self.limits.lower)])
@@ -209,9 +227,6 @@ class Controller:
         input_context[Np:, -1] = 1.0
         rows, rhs, contexts, slack_of_row = [rate_rows, input_rows], [rate_rhs, input_rhs], \
             [np.zeros((2 * Np, context)), input_context], [np.full(4 * Np, -1)]
-        # x_m(k+m) = x_m(k) + sum_{j<=m} Delta x_m(k+j): cumulative free and forced parts.
-        free = np.cumsum(prediction.state_free[:, :n_m, :], axis=0)
-        forced = np.cumsum(prediction.state_forced[:, :n_m, :], axis=0)
         for slack, limit in enumerate(self.state_limits):
             s = self.model.state_index(limit.state)
             for sign, bound in ((1.0, limit.upper), (-1.0, -limit.lower)):
@@ -232,7 +247,7 @@ class Controller:
         eta_context = np.zeros((terms, context))
         eta_context[:, :n] = design.eta_gain
         # One product gives the unconstrained move -K_mpc x (row 0) and every margin.
-        self._step_matrix = np.vstack([-(design.L0 @ eta_context)[None, :],
+        self._step_matrix = np.vstack([-(self._first_move @ eta_context)[None, :],
                                        self._H + self._G @ eta_context])
         self._context = np.zeros(context)
         slack_of_row = np.concatenate(slack_of_row)
@@ -334,7 +349,7 @@ class Controller:
             solution = self._solve_qp(context[:n], h)
             if solution is not None:
                 eta, active, slack = solution
-                delta_u = self.design.L0 @ eta
+                delta_u = self._first_move @ eta
                 status = StepStatus.CONSTRAINED
                 if slack > 1e-6:
                     message = f'state limit softened by {slack:.3g}'
@@ -345,7 +360,7 @@ class Controller:
                     message = 'QP solver failed: saturated law used'
                 else:
                     eta, active = solution
-                    delta_u = self.design.L0 @ eta
+                    delta_u = self._first_move @ eta
                     message = 'QP with state limits failed: input limits only this step'
         delta_u = min(max(float(delta_u), -limits.rate), limits.rate)
         u = min(max(u_prev + delta_u, limits.lower), limits.upper)

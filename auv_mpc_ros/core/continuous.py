@@ -1,0 +1,134 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The paper's continuous-time Laguerre MPC, eq. (14)-(15), flown at a sample time Ts.
+
+The plan is a continuous input-rate trajectory u'(tau) = L(tau)^T eta over
+the prediction time Tp (Laguerre pole p, N terms), optimised on the
+derivative-augmented model x = [x_m'; y - r] of
+:func:`~auv_mpc_ros.core.models.augment_continuous`
+(:func:`~auv_mpc_ros.core.design.design_continuous`).  The receding-horizon
+law keeps u'(0) = -K_mpc x, implemented as in Wang (2009, ch. 7):
+
+* x_m'(t_k) is estimated by the backward difference (x_m(t_k) - x_m(t_k - Ts)) / Ts;
+* the input moves by u(t_k) = u(t_k - Ts) + Ts u'(t_k) and is held over [t_k, t_k + Ts);
+* constraints are imposed on the sampled future trajectory tau_i = i Ts,
+  i = 0 .. Np - 1 with Np = Tp / Ts: input rate Ts |u'(tau_i)| <= rate, input
+  u(t_k - Ts) + Ts sum_{j <= i} u'(tau_j) within its limits, and each state
+  limit on x_m(t_k + tau_{i+1}) predicted exactly by the block exponential of
+  [x; Laguerre state; int x_m'].
+
+Everything else (the QP, its whitening by Omega = U^T U, soft state limits,
+fallbacks, memory and bumpless reset) is :class:`~auv_mpc_ros.core.controller.Controller`'s.
+"""
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from scipy.linalg import expm
+
+from .controller import Controller, InputLimits, MpcSettings, StateLimit
+from .design import design_continuous, MpcDesign
+from .models import LinearModel
+
+
+class ContinuousController(Controller):
+    """
+    Continuous-time Laguerre MPC of one subsystem, with integral action and constraints.
+
+    Same interface as :class:`~auv_mpc_ros.core.controller.Controller`; the
+    ``settings`` give Ts, N and the weights (``laguerre_pole`` and
+    ``prediction_horizon`` of a discrete design are not used).
+    """
+
+    def __init__(self, model: LinearModel, settings: MpcSettings, limits: InputLimits,
+                 state_limits: Sequence[StateLimit] = (), wrap_output: bool = False,
+                 pole: float = 1.0, prediction_time: float = 10.0):
+        """
+        Design the controller.
+
+        :param model: continuous-time model of the subsystem.
+        :param settings: sample time Ts (s), Laguerre terms N and weights.
+        :param limits: input magnitude and rate (per Ts) limits.
+        :param state_limits: soft state limits on the sampled future trajectory.
+        :param wrap_output: treat the output as an angle.
+        :param pole: continuous Laguerre pole p (1/s), > 0.
+        :param prediction_time: Tp (s), at least one sample time.
+        """
+        if not (math.isfinite(prediction_time) and prediction_time >= settings.sample_time):
+            raise ValueError(f'prediction time must be >= the sample time '
+                             f'{settings.sample_time} s, got {prediction_time}')
+        self.pole = float(pole)
+        self.prediction_time = float(prediction_time)
+        super().__init__(model, settings, limits, state_limits, wrap_output)
+
+    def _design(self) -> MpcDesign:
+        settings = self.settings
+        return design_continuous(self.model, self.pole, settings.laguerre_terms,
+                                 self.prediction_time,
+                                 R=settings.input_rate_weight / settings.output_weight)
+
+    def _sampled_prediction(self):
+        design, n_m = self.design, self.model.n_states
+        period = self.settings.sample_time
+        samples = max(1, int(round(self.prediction_time / period)))
+        n, terms = design.A.shape[0], design.terms
+        # w = [x; zeta; s] with u' = L(0)^T zeta, zeta' = A_p^T zeta (zeta(0) = eta) and
+        # s' = x_m' (so s(tau) = x_m(t_k + tau) - x_m(t_k)).
+        size = n + terms + n_m
+        G = np.zeros((size, size))
+        G[:n, :n] = design.A
+        G[:n, n:n + terms] = design.B @ design.L0[None, :]
+        G[n:n + terms, n:n + terms] = design.A_laguerre.T
+        G[n + terms:, :n_m] = np.eye(n_m)
+        transition = expm(G * period)
+        rates = np.empty((samples, terms))
+        free = np.empty((samples, n_m, n))
+        forced = np.empty((samples, n_m, terms))
+        power = np.eye(size)
+        for i in range(samples):
+            rates[i] = period * (design.L0 @ power[n:n + terms, n:n + terms])
+            power = transition @ power
+            free[i] = power[n + terms:, :n]
+            forced[i] = power[n + terms:, n:n + terms]
+        return rates, free, forced
+
+    def augmented_state(self, state: np.ndarray, setpoint: float) -> np.ndarray:
+        """Form [x_m'(k); y(k) - r], x_m' by the backward difference over one period."""
+        x = super().augmented_state(state, setpoint)
+        x[:-1] /= self.settings.sample_time
+        return x
+
+
+def continuous_from_params(params: Mapping[str, Any], model: LinearModel, settings: MpcSettings,
+                           limits: InputLimits, state_limits: Sequence[StateLimit],
+                           wrap_output: bool) -> ContinuousController:
+    """
+    Build the continuous law of a controller's flat params (``continuous.*``, ``mpc.*``).
+
+    ``continuous.laguerre_pole`` (1/s) and ``continuous.prediction_time`` (s) shape
+    the plan; Ts, N and the weights are ``settings``'.  ValueError names the parameters.
+    """
+    missing = [name for name in ('continuous.laguerre_pole', 'continuous.prediction_time')
+               if name not in params]
+    if missing:
+        raise ValueError(f'missing parameter(s): {", ".join(missing)}')
+    try:
+        return ContinuousController(model, settings, limits, state_limits, wrap_output,
+                                    pole=params['continuous.laguerre_pole'],
+                                    prediction_time=params['continuous.prediction_time'])
+    except (ValueError, TypeError) as error:
+        raise ValueError(f'continuous.* parameters: {error}') from None
