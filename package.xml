@@ -29,6 +29,10 @@
        The key follows rosdistro's "<name>-pip" convention; if your rosdep sources do not
        know it, `pip install daqp` (setup.py declares it too). -->
   <exec_depend>python3-daqp-pip</exec_depend>
+  <!-- auv_mpc_campaign: Dask distributed execution and the Parquet results table. -->
+  <exec_depend>python3-dask</exec_depend>
+  <exec_depend>python3-distributed</exec_depend>
+  <exec_depend>python3-pyarrow-pip</exec_depend>
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

@@ -1,0 +1,22 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Campaigns: Monte Carlo robustness studies and controller comparisons on Dask.
+
+:mod:`.spec` reads the YAML spec and turns a run index into its inputs,
+:mod:`.runs` flies one run (on a Dask worker), :mod:`.results` keeps the
+Parquet table and the summary, :mod:`.plots` draws it, :mod:`.cli` is
+``auv_mpc_campaign``.  Everything but :mod:`.cli` is importable without Dask.
+"""
