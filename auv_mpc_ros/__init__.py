@@ -11,3 +11,18 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
+
+"""
+auv_mpc_ros: a virtual AUV flown by decoupled Laguerre MPC on ROS 2.
+
+Importing the package pins the BLAS and OpenMP thread pools to one thread
+unless the environment says otherwise: every matrix here is small, and
+multi-threaded OpenBLAS only spins threads that fight over the cores
+(a headless run takes twice the CPU time with them).  It must happen
+before numpy is first imported, so it is done here, first.
+"""
+
+import os
+
+for _name in ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS'):
+    os.environ.setdefault(_name, '1')

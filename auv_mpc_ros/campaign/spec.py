@@ -64,7 +64,7 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple
 import zlib
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
-from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.config import load_params, read_yaml
 from auv_mpc_ros.core.plants import PLANTS
 from auv_mpc_ros.core.scenarios import load_scenario_table, SETPOINT_NAMES
 import numpy as np
@@ -361,7 +361,7 @@ def load_spec(path: Path) -> CampaignSpec:
     path = Path(path)
     try:
         with open(path) as stream:
-            document = yaml.safe_load(stream)
+            document = read_yaml(stream)
     except yaml.YAMLError as error:
         raise ValueError(f'{path}: not valid YAML: {error}') from None
     try:

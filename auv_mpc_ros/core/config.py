@@ -30,6 +30,14 @@ import yaml
 PACKAGE = 'auv_mpc_ros'
 PARAMS_FILE_NAME = 'auv_mpc.yaml'
 
+#: libyaml's C parser where PyYAML has it: 10-20x faster than the Python one (start-up).
+_YAML_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+
+
+def read_yaml(stream) -> Any:
+    """Parse a YAML document safely (plain data only); yaml.YAMLError when malformed."""
+    return yaml.load(stream, Loader=_YAML_LOADER)  # noqa: S506 - a safe loader
+
 
 def default_params_file() -> Path:
     """
@@ -78,7 +86,7 @@ def load_params(path: Optional[os.PathLike] = None) -> Dict[str, Dict[str, Any]]
     path = Path(path) if path is not None else default_params_file()
     with open(path) as stream:
         try:
-            document = yaml.safe_load(stream)
+            document = read_yaml(stream)
         except yaml.YAMLError as error:
             raise ValueError(f'{path}: not valid YAML: {error}') from None
     if not isinstance(document, dict):

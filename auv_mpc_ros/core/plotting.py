@@ -25,8 +25,6 @@ import os
 from pathlib import Path
 from typing import Dict, Mapping, Optional
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 import numpy as np
 
 from .autopilot import AXES, AXIS_SPECS, COMMAND_FIELDS, SETPOINT_FIELDS
@@ -92,6 +90,9 @@ def plot_axis(trajectory: Trajectory, axis: str, path: os.PathLike,
     """
     if axis not in _FIGURE_TEXT:
         raise ValueError(f'unknown axis {axis!r}; expected one of {AXES}')
+    # Imported here: matplotlib is a third of the start-up of a run that draws nothing.
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
     title, output_label, command_label = _FIGURE_TEXT[axis]
     with_pitch = limits is not None and limits.state_field is not None
     figure = Figure(figsize=(7.0, 6.5 if with_pitch else 5.0), layout='constrained')

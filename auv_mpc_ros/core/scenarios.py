@@ -34,7 +34,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 import numpy as np
 import yaml
 
-from .config import default_params_file
+from .config import default_params_file, read_yaml
 from .vehicle import Setpoints
 
 SCENARIOS_FILE_NAME = 'scenarios.yaml'
@@ -283,7 +283,7 @@ def scenario_from_dict(name: str, data: Mapping, plant: Optional[str] = None) ->
 def _read_yaml(path: os.PathLike) -> Any:
     with open(path) as stream:
         try:
-            return yaml.safe_load(stream)
+            return read_yaml(stream)
         except yaml.YAMLError as error:
             raise ValueError(f'{path}: not valid YAML: {error}') from None
 

@@ -41,7 +41,7 @@ from typing import Any, Dict, Mapping, Union
 import yaml
 
 from .actuators import ActuatorLimits
-from .config import default_params_file
+from .config import default_params_file, read_yaml
 from .remus100 import Remus100Parameters
 
 #: Unit of each ActuatorLimits field (SI).
@@ -155,7 +155,7 @@ def load_vehicle(vehicle: Union[str, os.PathLike] = 'remus100') -> Vehicle:
     path = vehicle_path(vehicle)
     try:
         with open(path) as stream:
-            document = yaml.safe_load(stream)
+            document = read_yaml(stream)
     except OSError as error:
         raise VehicleFileError(f'vehicle {os.fspath(vehicle)!r}: cannot read {path}: '
                                f'{error.strerror}') from None
