@@ -148,6 +148,22 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                  "(the state's unit)", 0.0, 1e3),
     'estimator.disturbance_std': _ro(float, 'estimator input-disturbance std per sample '
                                      '(input unit)', 0.0, 1e3),
+    'controller.kind': _ro(str, 'control law: mpc (Laguerre MPC) or classical (PID autopilot, '
+                           'classical.*)'),
+    'mpc.form': _ro(str, 'MPC form: discrete (Laguerre DMPC) or continuous (the paper\'s '
+                    'eq. 14-15 flown at control_period, continuous.*)'),
+    'classical.bandwidth': _ro(float, 'classical: closed-loop natural frequency of the (inner) '
+                               'loop (rad/s)', 1e-3, 100.0),
+    'classical.damping': _ro(float, 'classical: closed-loop damping ratio', 1e-3, 10.0),
+    'classical.integral_ratio': _ro(float, 'classical: K_i = ratio x bandwidth x K_p',
+                                    0.0, 10.0),
+    'classical.anti_windup': _ro(bool, 'classical: conditional integration at the limits'),
+    'classical.outer_ratio': _ro(float, 'classical depth: depth-loop over pitch-loop '
+                                 'bandwidth', 1e-3, 1.0),
+    'classical.reference_bandwidth': _ro(float, 'classical heading: reference-model natural '
+                                         'frequency (rad/s)', 1e-3, 100.0),
+    'classical.turn_rate_max': _ro(float, 'classical heading: reference turn-rate limit '
+                                   '(rad/s)', 1e-3, 10.0),
 }
 #: Specs of parameter families: every name that starts with the key.
 _FAMILY_SPECS: Dict[str, ParamSpec] = {
