@@ -150,8 +150,8 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                      '(input unit)', 0.0, 1e3),
     'controller.kind': _ro(str, 'control law: mpc (Laguerre MPC) or classical (PID autopilot, '
                            'classical.*)'),
-    'mpc.form': _ro(str, 'MPC form: discrete (Laguerre DMPC) or continuous (the paper\'s '
-                    'eq. 14-15 flown at control_period, continuous.*)'),
+    'mpc.form': _ro(str, 'MPC form: discrete (Laguerre DMPC) or continuous (eq. 14-15 of '
+                    'the paper flown at control_period, continuous.*)'),
     'classical.bandwidth': _ro(float, 'classical: closed-loop natural frequency of the (inner) '
                                'loop (rad/s)', 1e-3, 100.0),
     'classical.damping': _ro(float, 'classical: closed-loop damping ratio', 1e-3, 10.0),
