@@ -48,6 +48,8 @@ SINGLE_THREADED = dict.fromkeys(('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL
                                  'NUMBA_NUM_THREADS'), '1')
 #: Seconds to wait for a given scheduler and its first worker.
 CONNECT_TIMEOUT = 30.0
+#: Seconds without any worker in the cluster before a campaign gives up (its rows are kept).
+NO_WORKERS_TIMEOUT = 120.0
 
 
 class CampaignProgress:
@@ -138,7 +140,7 @@ def run_campaign(spec: CampaignSpec, out: Path, client, progress: CampaignProgre
     when interrupted (KeyboardInterrupt, re-raised after the write).
     ``on_row`` is called with each finished row.
     """
-    from distributed import as_completed
+    from distributed import wait
     table = ResultsTable(out, spec)
     todo = [index for index in range(spec.n_runs) if index not in table.finished]
     progress = progress or CampaignProgress(None, spec.n_runs, spec.n_runs - len(todo))
@@ -149,18 +151,30 @@ def run_campaign(spec: CampaignSpec, out: Path, client, progress: CampaignProgre
     futures = client.map(fly_index, [context] * len(todo), [spec_future] * len(todo), todo,
                          pure=False)
     index_of = {future.key: index for future, index in zip(futures, todo)}
-    last_write = time.monotonic()
+    last_write = last_worker = time.monotonic()
+    pending = set(futures)
     try:
-        for future in as_completed(futures):
+        while pending:
             try:
-                row = future.result()
-            except Exception as error:  # noqa: B902 - a lost worker is one failed run
-                row = empty_row(spec.run(index_of[future.key]))
-                row.update(status=STATUS_ERROR, error=f'{type(error).__name__}: {error}')
-            table.add(row)
-            progress.update(row['status'])
-            if on_row is not None:
-                on_row(row)
+                done, pending = wait(pending, timeout=WRITE_INTERVAL,
+                                     return_when='FIRST_COMPLETED')
+            except TimeoutError:  # nothing finished in the interval
+                done = set()
+            if client.scheduler_info()['workers']:
+                last_worker = time.monotonic()
+            elif time.monotonic() - last_worker > NO_WORKERS_TIMEOUT:
+                raise ValueError(f'the Dask cluster has had no workers for '
+                                 f'{NO_WORKERS_TIMEOUT:g} s; {len(table.rows)} runs kept')
+            for future in done:
+                try:
+                    row = future.result()
+                except Exception as error:  # noqa: B902 - a lost worker is one failed run
+                    row = empty_row(spec.run(index_of[future.key]))
+                    row.update(status=STATUS_ERROR, error=f'{type(error).__name__}: {error}')
+                table.add(row)
+                progress.update(row['status'])
+                if on_row is not None:
+                    on_row(row)
             if time.monotonic() - last_write > WRITE_INTERVAL:
                 table.write()
                 last_write = time.monotonic()
