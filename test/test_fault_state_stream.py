@@ -289,3 +289,15 @@ def test_a_rejected_setpoint_warning_decays(ros):
     probe.feed(node, VehicleState(u=1.54, down=10.0), NS + NS // 5)
     status = probe.step(node, 'depth')[2]
     assert status.level == DiagnosticStatus.OK and 'rejected' not in status.message
+
+
+def test_a_lockstep_controller_without_a_setpoint_holds_the_output_while_the_plant_waits(ros):
+    probe = Probe(ros)
+    node = ros.add(ControllerNode('depth', namespace=ros.ns, context=ros.context,
+                                  parameter_overrides=[Parameter('lockstep', value=True)]))
+    state = VehicleState(u=1.54, down=7.5)
+    # The plant repeats the instant while it waits for the command.
+    assert ros.spin(lambda: probe.publish_state(state, 0) or len(probe.commands['depth']) >= 1,
+                    timeout=20.0)
+    assert node.setpoint == 7.5 and node.setpoint_input.source == 'held'
+    assert probe.logged(node, Log.WARN, 'holding the current depth 7.5')

@@ -376,9 +376,11 @@ class ControllerNode(Node):
             self.get_logger().warn('waiting for a new state')
 
     def _maybe_step_lockstep(self) -> None:
+        # Also on each repeat of a lockstep instant: without a set point, the wait for one
+        # ends (the output is held) while the plant waits.
         stamp = self.inputs.stamp
-        if (self.lockstep and self.state is not None and self.setpoint is not None
-                and stamp > self._stepped_stamp):
+        if (self.lockstep and self.state is not None and stamp > self._stepped_stamp
+                and (self.setpoint is not None or self._hold_output())):
             self._stepped_stamp = stamp
             self._guarded_step()
 

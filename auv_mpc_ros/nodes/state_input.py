@@ -45,7 +45,7 @@ class StateInput:
 
     :param node: the controller node (clock, logger, subscriptions).
     :param params: its parameters (``plausibility.*``, ``state_integrity.*``, ``lockstep``).
-    :param on_state: called after each new state.
+    :param on_state: called after each new state (in lockstep, also on each repeat of it).
     :param on_restart: called with the reason when the plant restarted (the state time
         went back and stayed there, or the clock jumped back): the controller starts over.
     """
@@ -113,7 +113,8 @@ class StateInput:
     def _on_actuators(self, message: JointState) -> None:
         stamp = conversions.nanoseconds(message.header.stamp)
         if self.lockstep and stamp == self._gates[qos.ACTUATORS_TOPIC].newest:
-            return  # a repeat of the instant the plant is waiting on
+            self._on_state()  # a repeat of the instant the plant is waiting on
+            return
         try:
             values = conversions.actuator_values(message)
             rudder, stern_plane, thrust = values
@@ -129,7 +130,8 @@ class StateInput:
     def _on_odom(self, message: Odometry) -> None:
         stamp = conversions.nanoseconds(message.header.stamp)
         if self.lockstep and stamp == self._gates[qos.ODOM_TOPIC].newest:
-            return  # a repeat of the instant the plant is waiting on
+            self._on_state()  # a repeat of the instant the plant is waiting on
+            return
         try:
             conversions.check_frames(message)
             state = conversions.odometry_to_state(message)
