@@ -75,8 +75,10 @@ class Probe(TopicProbe):
         node.create_subscription(Log, '/rosout', self.logs.append, _RECORD_QOS)
 
     def set_clock(self, node, nanoseconds: int) -> None:
-        self.clock.publish(Clock(clock=conversions.time_message(nanoseconds)))
-        assert self.ros.spin(lambda: node.get_clock().now().nanoseconds == nanoseconds)
+        # Published until it arrives: a first /clock can go out before discovery is done.
+        message = Clock(clock=conversions.time_message(nanoseconds))
+        assert self.ros.spin(lambda: self.clock.publish(message)
+                             or node.get_clock().now().nanoseconds == nanoseconds)
 
     def feed(self, node, state: VehicleState, nanoseconds: int) -> None:
         """Set the clock and deliver a state stamped then to ``node``."""

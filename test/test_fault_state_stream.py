@@ -301,3 +301,18 @@ def test_a_lockstep_controller_without_a_setpoint_holds_the_output_while_the_pla
                     timeout=20.0)
     assert node.setpoint == 7.5 and node.setpoint_input.source == 'held'
     assert probe.logged(node, Log.WARN, 'holding the current depth 7.5')
+
+
+def test_state_age_counts_from_the_arrival_too(ros):
+    # A plant whose clock runs 0.15 s ahead (within the tolerance) dies: by its stamp the
+    # state is 1.95 s old, by its arrival 2.1 s: the failsafe, not a hold.
+    probe = Probe(ros)
+    node = controller(ros, 'depth')
+    hold_depth(ros, probe, node)
+    probe.set_clock(node, 10 * NS)
+    probe.publish_state(VehicleState(u=1.54, down=10.0), 10 * NS + 150 * MS)
+    assert ros.spin(lambda: node.inputs.stamp == 10 * NS + 150 * MS)
+    probe.set_clock(node, 12 * NS + 100 * MS)
+    result, command, status = probe.step(node, 'depth')
+    assert node.failsafe is Failsafe.STALE and status.level == DiagnosticStatus.ERROR
+    assert values(status)['state_age_s'] == '2.100'
