@@ -33,6 +33,7 @@ from typing import Callable, Optional
 from auv_mpc_ros.core.autopilot import AxisController
 from auv_mpc_ros.core.frames import wrap_angle
 from auv_mpc_ros.nodes import qos
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from std_msgs.msg import Float64
 
@@ -64,9 +65,13 @@ class SetpointInput:
         self.rejected = 0
         self._problem = ('', -math.inf)
         self._last_sample = ('', None)
+        # A volatile publisher is heard by the volatile subscription: rclpy's default
+        # "incompatible QoS ... no messages will be received" warning of the latched one
+        # would be false.
         self.topic = node.create_subscription(
             Float64, qos.SETPOINT_TOPICS[axis], functools.partial(self._on_sample, 0),
-            qos.SETPOINT_QOS).topic_name
+            qos.SETPOINT_QOS, event_callbacks=SubscriptionEventCallbacks(
+                incompatible_qos=lambda event: None)).topic_name
         node.create_subscription(Float64, qos.SETPOINT_TOPICS[axis],
                                  functools.partial(self._on_sample, 1), qos.SETPOINT_VOLATILE_QOS)
 
