@@ -259,6 +259,38 @@ class StateCopier:
                 self.copies[kind] += 1
 
 
+def run_relay(namespace: str, delay: float) -> None:
+    """
+    Republish odom and actuators of ``namespace`` ``delay`` s late from a second node, to SIGINT.
+
+    The issue's attack from another process: the controllers see a second
+    publisher on their state topics (their failsafe) and late copies (dropped).
+    """
+    stop = []
+    signal.signal(signal.SIGINT, lambda *_: stop.append(True))
+    context = Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node('relay', namespace=namespace, context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    due = collections.deque()
+    try:
+        for message_type, topic in ((Odometry, qos.ODOM_TOPIC), (JointState, qos.ACTUATORS_TOPIC)):
+            publisher = node.create_publisher(message_type, topic, qos.STATE_QOS)
+            node.create_subscription(
+                message_type, topic, lambda message, publisher=publisher: due.append(
+                    (time.monotonic() + delay, publisher, message)), qos.STATE_QOS)
+        while not stop:
+            executor.spin_once(timeout_sec=0.005)
+            while due and due[0][0] <= time.monotonic():
+                _, publisher, message = due.popleft()
+                publisher.publish(message)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+
+
 def state_flood(duration: float, namespace: str) -> StateFloodFigures:
     """
     Fly remus100 at 10 m for ``duration`` s in real time under the state flood.
@@ -317,11 +349,17 @@ def main() -> None:
                         help='set points per second on each topic')
     parser.add_argument('--flooder', metavar='NAMESPACE', default=None,
                         help='be the flooder child process on NAMESPACE')
+    parser.add_argument('--relay', metavar='NAMESPACE', default=None,
+                        help='be a relay process republishing the state of NAMESPACE 30 ms '
+                             'late (a second publisher)')
     parser.add_argument('--state-duration', type=float, default=20.0,
                         help='length of the state flood (s; 0: none)')
     args = parser.parse_args()
     if args.flooder is not None:
         run_flooder(args.flooder, args.rate)
+        return
+    if args.relay is not None:
+        run_relay(args.relay, 0.03)
         return
     figures = flood(args.duration, args.rate, f'/bench_flood_{os.getpid()}')
     print(f'flood: {figures.duration:.1f} s at {figures.flood_rate:.0f} Hz per set-point topic '

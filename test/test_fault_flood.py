@@ -23,6 +23,9 @@ set points at 1 kHz per topic while the three controllers run in real time here.
 import importlib.util
 import os
 from pathlib import Path
+import signal
+import subprocess
+import sys
 
 BENCH = Path(__file__).resolve().parents[1] / 'bench' / 'bench_setpoint_flood.py'
 
@@ -57,3 +60,36 @@ def test_late_duplicate_and_future_state_copies_leave_the_vehicle_at_its_depth()
         assert figures.dropped[axis] > 0 and figures.rejected[axis] > 0, (axis, figures)
         assert figures.restarts[axis] == 0 and figures.failsafe_entries[axis] == 0, figures
     assert figures.worst_depth_error < 0.2 and figures.worst_pitch < 0.1, figures
+
+
+def test_a_relay_process_republishing_the_state_late_is_a_failsafe_not_a_reset_storm(ros):
+    # The attack over DDS: another process republishes the odometry 30 ms late.
+    from auv_mpc_ros.core.vehicle import VehicleState
+    from auv_mpc_ros.nodes.controller_node import ControllerNode, Failsafe
+    from std_msgs.msg import Float64
+    from topic_probe import TopicProbe
+    probe = TopicProbe(ros)
+    node = ros.add(ControllerNode('depth', namespace=ros.ns, context=ros.context))
+    commands = []
+    probe.node.create_subscription(Float64, 'cmd/stern_plane',
+                                   lambda message: commands.append(message.data), 100)
+    probe.setpoints['depth'].publish(Float64(data=10.0))
+    clock = node.get_clock()
+    state = VehicleState(u=1.54, down=9.5, stern_plane=0.05)
+
+    def fly(predicate):
+        return lambda: probe.publish_state(state, clock.now().nanoseconds) or predicate()
+
+    assert ros.spin(fly(lambda: len(commands) >= 3))
+    relay = subprocess.Popen([sys.executable, str(BENCH), '--relay', ros.ns])
+    try:
+        assert ros.spin(fly(lambda: node.failsafe is Failsafe.PUBLISHERS
+                            and node.inputs.dropped > 0), timeout=60.0)
+        assert ros.spin(fly(lambda: commands[-1] == node.params['failsafe.command']))
+    finally:
+        relay.send_signal(signal.SIGINT)
+        relay.wait(timeout=30)
+    assert ros.spin(fly(lambda: node.failsafe is None), timeout=30.0)  # the relay has gone
+    assert node.inputs.restarts == 0
+    rate = node.params['limits.input_rate_max']
+    assert max(abs(b - a) for a, b in zip(commands, commands[1:])) <= rate + 1e-12
