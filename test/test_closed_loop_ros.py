@@ -182,26 +182,54 @@ def test_launcher_shuts_down_cleanly_on_a_signal(tmp_path, mode, stop):
     assert (tmp_path / 'trajectory.csv').is_file()
 
 
-def test_a_setpoint_from_another_publisher_is_flown_and_logged(tmp_path):
+class StderrWatch:
+    """Collect a process's stderr in a thread; wait (bounded) for a text to appear."""
+
+    def __init__(self, process: subprocess.Popen):
+        self.text = ''
+        self._changed = threading.Condition()
+        self._thread = threading.Thread(target=self._read, args=(process,), daemon=True)
+        self._thread.start()
+
+    def _read(self, process) -> None:
+        for chunk in iter(lambda: os.read(process.stderr.fileno(), 4096), b''):
+            with self._changed:
+                self.text += chunk.decode(errors='replace')
+                self._changed.notify_all()
+
+    def wait_for(self, text: str, timeout: float = 60.0) -> bool:
+        with self._changed:
+            return self._changed.wait_for(lambda: text in self.text, timeout)
+
+    def join(self) -> str:
+        self._thread.join(timeout=30)
+        return self.text
+
+
+def test_a_setpoint_from_another_publisher_is_flown_shown_and_logged(tmp_path):
     name = namespace()
     process = subprocess.Popen(
         [sys.executable, '-m', 'auv_mpc_ros.launcher', '--namespace', name, '--plant', 'linear',
-         '--depth', '5', '--real-time', '--duration', '8', '--out', str(tmp_path), '--quiet'],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+         '--depth', '5', '--real-time', '--out', str(tmp_path)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    watch = StderrWatch(process)
     try:
-        time.sleep(3.0)
+        # The status line shows the set point the depth controller flies with.
+        assert watch.wait_for('/   5.00 m'), watch.text
         cli = subprocess.run(
             [sys.executable, '-m', 'auv_mpc_ros.setpoint_cli', 'depth', '8', '--namespace', name],
             capture_output=True, text=True, timeout=60)
         assert cli.returncode == 0, cli.stderr
-        _, err = process.communicate(timeout=60)
+        assert watch.wait_for('/   8.00 m'), watch.text  # seen from another shell
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=60) == 0
     finally:
         process.kill()
-    assert process.returncode == 0, err
+    err = watch.join()
+    assert 'Traceback' not in err, err
     table = read_csv(tmp_path / 'trajectory.csv')
-    # The logged set point is the one the depth controller reported flying with.
     logged = table['setpoint_depth'][np.isfinite(table['setpoint_depth'])]
-    assert logged[0] == 5.0 and logged[-1] == 8.0
+    assert logged[0] == 5.0 and logged[-1] == 8.0, err
 
 
 def test_processes_give_the_launcher_overrides_precedence(tmp_path):

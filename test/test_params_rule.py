@@ -21,7 +21,8 @@ override it is given, and compares its values with
 :func:`auv_mpc_ros.core.config.resolve` for the same full node name.
 """
 
-from auv_mpc_ros.core.config import key_matches, merged_sections, read_params_file, resolve
+from auv_mpc_ros.core.config import key_matches, merged_sections, read_params_file, resolve, \
+    unknown_parameters
 import pytest
 import rclpy
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -124,3 +125,18 @@ def test_a_wildcard_inside_a_name_is_refused_by_both(tmp_path):
         read_params_file(path)
     with pytest.raises(_rclpy.RCLInvalidROSArgsError):
         node_values([path], '/ns')
+
+
+def test_misspelt_keys_and_node_names_are_named_with_the_nearest_known_one():
+    known = {'depth_controller': {'mpc.input_rate_weight': 1.0, 'setpoint.max': 100.0}}
+    messages = unknown_parameters([
+        ('/**/depth_controller', {'mpc.input_rate_wieght': 2.0, 'setpoint.max': 50.0,
+                                  'use_sim_time': True}),
+        ('/**/depth_controler', {'setpoint.max': 50.0}),
+        ('/other_ns/depth_controller', {'anything': 1}),  # another namespace: not ours
+    ], known)
+    assert len(messages) == 2, messages
+    assert "'mpc.input_rate_wieght'" in messages[0]
+    assert "did you mean 'mpc.input_rate_weight'" in messages[0]
+    assert "'/**/depth_controler'" in messages[1]
+    assert "did you mean 'depth_controller'" in messages[1]

@@ -204,9 +204,13 @@ def unknown_parameters(sections: Sequence[Section], known: Dict[str, Dict[str, A
         if node is not None and node not in reached:
             continue
         if not reached:
-            nearest = difflib.get_close_matches(key.rsplit('/', 1)[-1], sorted(known), n=1)
-            messages.append(f'{where}section {key!r} reaches none of the nodes in {namespace}; '
-                            'ignored' + (f' - did you mean {nearest[0]!r}?' if nearest else ''))
+            # A known node in another namespace is not a mistake; a misspelt node name is.
+            last = key.rsplit('/', 1)[-1]
+            nearest = difflib.get_close_matches(last, sorted(known), n=1)
+            if '*' not in last and last not in known:
+                messages.append(f'{where}section {key!r} names no node of this package; '
+                                'ignored' + (f' - did you mean {nearest[0]!r}?' if nearest
+                                             else ''))
             continue
         names = set(ROS_PARAMETERS).union(*(known[name] for name in reached))
         for name in params:
