@@ -27,10 +27,12 @@
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
-  <!-- Two dependencies have no rosdep key (rosdep install would fail on a made-up one), so
-       they come from pip, as setup.py declares them: `pip install daqp rosbags`.
+  <!-- Four dependencies have no rosdep key that we could confirm (rosdep install would fail
+       on a made-up one), so they come from pip, as setup.py declares them:
+       `pip install daqp rosbags "dask[distributed]" pyarrow`.
        DAQP is the QP solver (chosen by bench/bench_qp.py); rosbags writes the MCAP bags of
-       `auv_mpc_launch --bag` and `auv_mpc_sim --bag`. -->
+       `auv_mpc_launch --bag` and `auv_mpc_sim --bag`; Dask distributed runs
+       `auv_mpc_campaign` and pyarrow writes its Parquet results table. -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

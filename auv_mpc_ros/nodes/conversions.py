@@ -27,6 +27,7 @@ import math
 from typing import Tuple
 
 from auv_mpc_ros.core import frames
+from auv_mpc_ros.core.state_integrity import NANOSECONDS
 from auv_mpc_ros.core.vehicle import VehicleState
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
@@ -37,8 +38,6 @@ BASE_FRAME = 'base_link'
 ACTUATOR_JOINTS = ('rudder', 'stern_plane', 'propeller')
 #: Largest | |q| - 1 | of an accepted orientation quaternion.
 QUATERNION_TOLERANCE = 1e-3
-#: Nanoseconds per second: ROS stamps and clocks count integer nanoseconds.
-NANOSECONDS = 1_000_000_000
 
 
 def time_message(nanoseconds: int) -> Time:
@@ -86,6 +85,14 @@ def state_to_odometry(state: VehicleState, stamp: Time,
         for j in range(3):
             twist.covariance[(3 * i + j) * 7] = variance
     return message
+
+
+def check_frames(message: Odometry) -> None:
+    """Raise ValueError unless ``message`` is the pose of ``base_link`` in ``odom`` (REP 105)."""
+    frames_in = (message.header.frame_id, message.child_frame_id)
+    if frames_in != (ODOM_FRAME, BASE_FRAME):
+        raise ValueError(f'odometry frames (frame_id, child_frame_id) = {frames_in}, expected '
+                         f'{(ODOM_FRAME, BASE_FRAME)}')
 
 
 def odometry_to_state(message: Odometry,
