@@ -167,3 +167,19 @@
     setpoint:
       min: 0.0                   # m
       max: 100.0                 # m, REMUS 100 depth rating
+
+/**/guidance:
+  ros__parameters:
+    law: alos                    # alos: adaptive LOS (Fossen 2023), removes the cross-track
+                                 # offset of a current | los: plain LOS, for comparison
+    lookahead: 10.0              # m, LOS lookahead distance Delta
+    adaptation_gain: 0.008       # rad/(m s), ALOS crab-angle adaptation gain gamma
+    switch_distance: 10.0        # m: next leg when the along-track distance left is below this
+    dive_angle: 0.26             # rad (15 deg), steepest depth ramp along a leg; below the
+                                 # depth controller's limits.pitch_max
+    max_crab: 0.6                # rad, bound of the crab-angle estimate
+    capture_distance: 2.0        # m: the crab adapts on a leg once the cross-track error is
+                                 # within this (no wind-up in the turn onto the leg)
+    path_speed: 1.54             # m/s, speed of the legs of a mission/path message
+    mission_file: ''             # mission file flown from the start ('' = wait for mission/path)
+    cross_track_warn: 5.0        # m, /diagnostics WARN above this cross-track error

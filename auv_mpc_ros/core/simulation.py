@@ -152,7 +152,8 @@ def initial_state(plant: Plant, scenario: Scenario) -> VehicleState:
 def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
              duration: Optional[float] = None, plant_name: str = '',
              progress: Optional[Callable[[int, int], None]] = None,
-             through_odometry: bool = False) -> Trajectory:
+             through_odometry: bool = False,
+             guidance: Optional[Callable[[int, VehicleState], Setpoints]] = None) -> Trajectory:
     """
     Fly ``plant`` with ``autopilot`` over ``scenario`` and log every control instant.
 
@@ -185,6 +186,9 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     :param through_odometry: give the autopilot the measured state as the ROS
         controllers receive it (attitude through a quaternion), so that the
         trajectory equals the ROS lockstep run bit for bit.
+    :param guidance: set points of instant k from the state the autopilot
+        sees, ``guidance(k, seen)``, instead of the scenario's schedule (a
+        mission: :mod:`auv_mpc_ros.core.survey`).
     """
     period = autopilot.control_period
     n = control_steps(scenario.duration if duration is None else duration, period)
@@ -208,7 +212,12 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     for k in range(n):
         measured = plant.measure()
         seen = frames.through_odometry(measured) if through_odometry else measured
-        commands, results = autopilot.step(seen, Setpoints(*setpoint_rows[k]))
+        if guidance is None:
+            setpoint = Setpoints(*setpoint_rows[k])
+        else:
+            setpoint = guidance(k, seen)
+            setpoints[k] = (setpoint.speed, setpoint.heading, setpoint.depth)
+        commands, results = autopilot.step(seen, setpoint)
         state_log[k] = _state_values(state)
         measured_log[k] = _state_values(measured)
         command_log[k] = _command_values(commands)

@@ -1,0 +1,241 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Fly a mission headless: the guidance on top of the closed loop, at the control period.
+
+The guidance steps once per control instant on the state the autopilot sees,
+and its set points are flown from the next instant on (the first ones at
+once): the order in which the ROS guidance node and the controllers meet in
+lockstep, so a headless mission equals the ROS run bit for bit.
+"""
+
+from dataclasses import astuple, dataclass
+import math
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
+
+import numpy as np
+
+from .autopilot import node_name
+from .config import load_params
+from .guidance import (build_legs, cross_current, GuidanceOutput, GuidanceSettings, Guide, Leg,
+                       LosLaw, path_angle, Waypoint)
+from .leg_metrics import leg_metrics, LegMetrics, line_summary
+from .mission import Mission
+from .scenarios import AxisSchedule, Scenario, Schedule
+from .simulation import build_closed_loop, simulate, Trajectory
+from .vehicle import Setpoints, VehicleState
+
+#: Params-file section (and ROS node name) of the guidance.
+GUIDANCE_NODE = 'guidance'
+#: Seconds added to a mission's estimated duration (turns, depth changes).
+DURATION_MARGIN = 60.0
+
+
+def guidance_settings(params: Mapping[str, Mapping[str, Any]],
+                      law: Optional[LosLaw] = None) -> GuidanceSettings:
+    """
+    Build the guidance tuning of a params file (``guidance`` section).
+
+    :param params: :func:`~auv_mpc_ros.core.config.load_params` output.
+    :param law: overrides ``guidance.law``.
+    ValueError naming the parameter; the dive angle must stay below the
+    depth controller's ``limits.pitch_max``.
+    """
+    section = params[GUIDANCE_NODE]
+    try:
+        law = LosLaw(section['law']) if law is None else law
+    except ValueError:
+        laws = [member.value for member in LosLaw]
+        raise ValueError(f"guidance parameter 'law' must be one of {laws}, got "
+                         f"{section['law']!r}") from None
+    names = ('lookahead', 'adaptation_gain', 'switch_distance', 'dive_angle', 'max_crab',
+             'capture_distance')
+    try:
+        settings = GuidanceSettings(law, *(float(section[name]) for name in names),
+                                    period=float(section['control_period']))
+    except (TypeError, ValueError) as error:
+        raise ValueError(f'guidance parameters: {error}') from None
+    pitch_max = params[node_name('depth')]['limits.pitch_max']
+    if not settings.dive_angle < pitch_max:
+        raise ValueError(f"guidance parameter 'dive_angle' ({settings.dive_angle} rad) must be "
+                         f"below the depth controller's limits.pitch_max ({pitch_max} rad)")
+    return settings
+
+
+Range = Tuple[float, float]
+
+
+def setpoint_ranges(params: Mapping[str, Mapping[str, Any]]) -> Tuple[Range, Range]:
+    """Return the accepted (depth range m, speed range m/s): the controllers' setpoint.* limits."""
+    def limits(axis: str) -> Tuple[float, float]:
+        section = params[node_name(axis)]
+        return (float(section.get('setpoint.min', 0.0)),
+                float(section.get('setpoint.max', math.inf)))
+    return limits('depth'), limits('speed')
+
+
+def make_guide(params: Mapping[str, Mapping[str, Any]], law: Optional[LosLaw] = None) -> Guide:
+    """Build the :class:`Guide` of a params file (tuning and accepted ranges)."""
+    return Guide(guidance_settings(params, law), *setpoint_ranges(params))
+
+
+class GuidedSetpoints:
+    """
+    The set-point source :func:`simulate` takes for a mission (its ``guidance``).
+
+    Call k steps the guide on the seen state of instant k and returns the set
+    points computed at k - 1 (at k = 0 those of k = 0).  ``outputs`` logs
+    each step's :class:`GuidanceOutput` (progress at instant k).
+    """
+
+    def __init__(self, guide: Guide):
+        """Wrap ``guide``, which must already have its path."""
+        if not guide.has_path:
+            raise ValueError('the guide has no path to fly')
+        self.guide = guide
+        self.outputs: List[GuidanceOutput] = []
+        self._held: Optional[Setpoints] = None
+
+    def __call__(self, k: int, seen: VehicleState) -> Setpoints:
+        """Return the set points flown at instant ``k`` (see the class docstring)."""
+        output = self.guide.step(seen.north, seen.east, seen.down)
+        self.outputs.append(output)
+        flown = output.setpoints if self._held is None else self._held
+        self._held = output.setpoints
+        return flown
+
+
+def start_setpoints(mission: Mission, settings: GuidanceSettings) -> Setpoints:
+    """
+    Return where a headless mission starts the vehicle: speed, heading and depth.
+
+    At the origin (the plant starts at north = east = 0), at the first
+    waypoint's depth and speed, heading along the first leg flown (the run-in
+    leg to the first waypoint when that is further than ``switch_distance``).
+    """
+    first = mission.waypoints[0]
+    origin = Waypoint(0.0, 0.0, first.depth, first.speed)
+    far = math.hypot(first.north, first.east) > max(settings.switch_distance, 1.0)
+    target = first if far else mission.waypoints[1]
+    return Setpoints(first.speed, path_angle(origin, target), first.depth)
+
+
+def estimated_duration(legs: Tuple[Leg, ...], current: Tuple[float, float],
+                       period: float) -> float:
+    """
+    Return the time (s, whole periods) to fly ``legs`` in a current (north, east m/s).
+
+    Each leg at its speed, crabbed against the current across it, plus
+    :data:`DURATION_MARGIN`.  ValueError when a leg cannot be flown against the current.
+    """
+    total = DURATION_MARGIN
+    for leg in legs:
+        across = cross_current(*current, leg.angle)
+        along = math.cos(leg.angle) * current[0] + math.sin(leg.angle) * current[1]
+        ground = math.sqrt(max(leg.speed ** 2 - across ** 2, 0.0)) + along
+        if not ground > 0.0:
+            raise ValueError(f'a leg at {leg.speed} m/s cannot make way against the current')
+        total += leg.length / ground
+    return math.ceil(total / period) * period
+
+
+@dataclass(frozen=True)
+class MissionRun:
+    """
+    A flown mission: the closed-loop trajectory and the guidance log.
+
+    ``legs`` are the legs flown (``run_in`` = 1 when a run-in leg to the first
+    waypoint comes first); ``leg_index`` (``len(legs)`` once complete),
+    ``along_track``, ``cross_track`` (m, measured position) and ``crab`` (rad)
+    are the guidance's progress at each instant; ``current`` the plant's
+    current (north, east m/s).
+    """
+
+    mission: Mission
+    trajectory: Trajectory
+    law: LosLaw
+    legs: Tuple[Leg, ...]
+    run_in: int
+    leg_index: np.ndarray
+    along_track: np.ndarray
+    cross_track: np.ndarray
+    crab: np.ndarray
+    complete: bool
+    current: Tuple[float, float]
+
+    def leg_metrics(self) -> List[LegMetrics]:
+        """Return the per-leg metrics (true position; see :mod:`.leg_metrics`)."""
+        trajectory = self.trajectory
+        return leg_metrics(trajectory.time, trajectory.field('north'), trajectory.field('east'),
+                           trajectory.field('yaw'), self.leg_index, self.legs,
+                           self.mission.lines, self.run_in)
+
+    def report(self) -> Dict[str, Any]:
+        """Return the mission part of metrics.json: the law, the legs and the lines' worst."""
+        metrics = self.leg_metrics()
+        return {'mission': self.mission.name, 'law': self.law.value, 'complete': self.complete,
+                'current': list(self.current), 'lines': line_summary(metrics),
+                'legs': [m.to_dict() for m in metrics]}
+
+
+def mission_scenario(mission: Mission, start: Setpoints, duration: float) -> Scenario:
+    """Return the Scenario a mission run is logged under (its start; set points from the guide)."""
+    return Scenario(name=mission.name, duration=duration, initial=start,
+                    schedule=Schedule(*map(AxisSchedule.constant, astuple(start))),
+                    description=mission.description or f'mission {mission.name}')
+
+
+def run_mission(mission: Mission, plant_name: Optional[str] = None,
+                params: Optional[Mapping[str, Mapping[str, Any]]] = None,
+                law: Optional[LosLaw] = None, duration: Optional[float] = None,
+                seed: Optional[int] = None,
+                progress: Optional[Callable[[int, int], None]] = None,
+                through_odometry: bool = False) -> MissionRun:
+    """
+    Fly ``mission`` headless on a fresh closed loop and log the guidance.
+
+    :param mission: the path.
+    :param plant_name: ``linear`` or ``remus100``; default ``plant_simulator.plant``.
+    :param params: params-file contents (default: the shipped file).
+    :param law: overrides ``guidance.law`` (e.g. plain LOS for a comparison).
+    :param duration: run length (s); default :func:`estimated_duration`.
+    :param seed: sensor-noise seed instead of ``plant_simulator.seed``.
+    :param progress: passed to :func:`~auv_mpc_ros.core.simulation.simulate`,
+        as is ``through_odometry``.
+    """
+    params = load_params() if params is None else params
+    guide = make_guide(params, law)
+    guide.set_path(mission.waypoints)
+    plant, autopilot, plant_name = build_closed_loop(params, plant_name, seed)
+    current = getattr(plant, 'current', None)
+    current = (0.0, 0.0) if current is None else tuple(float(v) for v in current.ned()[:2])
+    if duration is None:
+        duration = estimated_duration(build_legs(mission.waypoints, guide.settings.dive_angle),
+                                      current, autopilot.control_period)
+    start = start_setpoints(mission, guide.settings)
+    source = GuidedSetpoints(guide)
+    trajectory = simulate(plant, autopilot, mission_scenario(mission, start, duration),
+                          plant_name=plant_name, progress=progress,
+                          through_odometry=through_odometry, guidance=source)
+    outputs = source.outputs
+    return MissionRun(
+        mission=mission, trajectory=trajectory, law=guide.settings.law,
+        legs=guide.follower.legs, run_in=guide.run_in,
+        leg_index=np.array([len(guide.follower.legs) if o.complete else o.leg
+                            for o in outputs]),
+        along_track=np.array([o.along_track for o in outputs]),
+        cross_track=np.array([o.cross_track for o in outputs]),
+        crab=np.array([o.crab for o in outputs]), complete=outputs[-1].complete,
+        current=current)
