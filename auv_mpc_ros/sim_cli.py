@@ -26,6 +26,7 @@ from pathlib import Path
 import sys
 from typing import Optional, Sequence, TextIO
 
+from auv_mpc_ros import mission_cli
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, run_report, trajectory_metrics
 from auv_mpc_ros.core.plant_base import PlantDivergedError
@@ -70,6 +71,7 @@ def _parser() -> argparse.ArgumentParser:
                         help='custom set-point schedule, CSV or YAML rows of time (s), speed '
                              '(m/s), heading (rad), depth (m)')
     source.add_argument('--list', action='store_true', help='list the scenarios and exit')
+    mission_cli.add_arguments(source, parser)
     parser.add_argument('--plant', help=f'plant model, one of {sorted(PLANTS)} (default: '
                         'plant_simulator.plant of the params file)')
     parser.add_argument('--out', type=Path, help='output directory (default: '
@@ -102,12 +104,14 @@ def _run(args: argparse.Namespace) -> int:
     if args.list:
         print(_list_scenarios(args.scenarios_file))
         return 0
-    if args.scenario is None and args.schedule is None:
-        raise ValueError('give --scenario NAME, --schedule FILE or --list')
+    if args.scenario is None and args.schedule is None and args.mission is None:
+        raise ValueError('give --scenario NAME, --schedule FILE, --mission FILE or --list')
     params = load_params(args.params_file)
     plant_name = args.plant or params['plant_simulator'].get('plant', 'remus100')
     if plant_name not in PLANTS:
         raise ValueError(f'unknown plant {plant_name!r}; valid choices: {sorted(PLANTS)}')
+    if args.mission is not None:
+        return mission_cli.run(args, params, plant_name, ProgressBar)
     if args.schedule is not None:
         plant_params = params['plant_simulator']
         initial = Setpoints(**{name: float(plant_params.get(f'initial.{name}', 0.0))

@@ -18,12 +18,14 @@ Trajectory writers: a CSV of every logged column and one PNG per axis.
 The figures follow the paper's (Figures 2-5): the output against its set
 point over time, with the command below it; the depth figure adds the pitch
 angle with its limit.  Rendering uses matplotlib's Agg canvas through the
-object API (no pyplot, no display, no global state).
+object API (no pyplot, no display, no global state).  Missions add the XY
+track map and the depth profile along the track.
 """
 
+import math
 import os
 from pathlib import Path
-from typing import Dict, Mapping, Optional
+from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -141,3 +143,76 @@ def plot_trajectory(trajectory: Trajectory, directory: os.PathLike,
     return {axis: plot_axis(trajectory, axis, directory / f'{prefix}{axis}.png',
                             None if limits is None else limits[axis])
             for axis in AXES}
+
+
+def plot_track(trajectory: Trajectory, waypoints: Sequence[Tuple[float, float]],
+               path: os.PathLike, current: Tuple[float, float] = (0.0, 0.0),
+               title: str = '') -> Path:
+    """
+    Render the XY map of a mission to a PNG: path, waypoints, track and current.
+
+    East (m) to the right, north (m) up, equal scales.
+
+    :param waypoints: (north, east) of each waypoint flown, in order (m).
+    :param current: the current (north, east) in m/s, drawn as an arrow when non-zero.
+    """
+    figure = Figure(figsize=(7.0, 7.0), layout='constrained')
+    FigureCanvasAgg(figure)
+    axes = figure.subplots()
+    north, east = np.array(waypoints, dtype=float).T
+    axes.plot(east, north, 'r--', linewidth=1.0, label='path')
+    axes.plot(east, north, 'ko', markersize=4, label='waypoints')
+    for index, (n, e) in enumerate(zip(north, east)):
+        axes.annotate(str(index), (e, n), textcoords='offset points', xytext=(4, 4),
+                      fontsize=8)
+    axes.plot(trajectory.field('east'), trajectory.field('north'), 'b-', linewidth=1.2,
+              label='track')
+    speed = float(np.hypot(*current))
+    if speed > 0.0:  # in the lower left corner, in axes coordinates (the map is to scale)
+        tail = np.array([0.08, 0.08])
+        head = tail + 0.1 * np.array([current[1], current[0]]) / speed
+        axes.annotate('', xy=tuple(head), xytext=tuple(tail), xycoords='axes fraction',
+                      arrowprops={'arrowstyle': '->', 'color': 'g', 'linewidth': 2.0})
+        axes.text(0.03, 0.02, f'current {speed:.2f} m/s', color='g', fontsize=9,
+                  transform=axes.transAxes)
+    axes.set_aspect('equal', adjustable='datalim')
+    axes.set_xlabel('east (m)')
+    axes.set_ylabel('north (m)')
+    axes.set_title(title or f'{trajectory.scenario.name} on {trajectory.plant_name}')
+    axes.legend(loc='best')
+    axes.grid(True, alpha=0.4)
+    path = Path(path)
+    figure.savefig(path, dpi=100)
+    return path
+
+
+def plot_depth_profile(trajectory: Trajectory, path: os.PathLike,
+                       pitch_limit: Optional[float] = None, title: str = '') -> Path:
+    """
+    Render depth and pitch against the distance travelled over ground (m) to a PNG.
+
+    Top: depth and its set point (m, down); bottom: pitch (deg) with the limit if given (rad).
+    """
+    figure = Figure(figsize=(7.0, 5.5), layout='constrained')
+    FigureCanvasAgg(figure)
+    top, bottom = figure.subplots(2, 1, sharex=True)
+    travelled = np.concatenate([[0.0], np.cumsum(np.hypot(
+        np.diff(trajectory.field('north')), np.diff(trajectory.field('east'))))])
+    top.plot(travelled, trajectory.setpoint('depth'), 'r--', linewidth=1.2, label='set point')
+    top.plot(travelled, trajectory.field('down'), 'b-', linewidth=1.5, label='depth')
+    top.invert_yaxis()
+    top.set_ylabel('depth (m)')
+    top.legend(loc='best')
+    top.set_title(title or f'Depth along track: {trajectory.scenario.name} on '
+                  f'{trajectory.plant_name}')
+    bottom.plot(travelled, np.degrees(trajectory.field('pitch')), 'b-', linewidth=1.2)
+    if pitch_limit is not None:
+        for level in (-pitch_limit, pitch_limit):
+            bottom.axhline(math.degrees(level), color='k', linestyle=':', linewidth=1.0)
+    bottom.set_ylabel('pitch (deg)')
+    bottom.set_xlabel('distance along track (m)')
+    for panel in (top, bottom):
+        panel.grid(True, alpha=0.4)
+    path = Path(path)
+    figure.savefig(path, dpi=100)
+    return path

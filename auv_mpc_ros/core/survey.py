@@ -22,8 +22,11 @@ lockstep, so a headless mission equals the ROS run bit for bit.
 """
 
 from dataclasses import astuple, dataclass
+import json
 import math
-from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
+import os
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -32,7 +35,9 @@ from .config import load_params
 from .guidance import (build_legs, cross_current, GuidanceOutput, GuidanceSettings, Guide, Leg,
                        LosLaw, path_angle, Waypoint)
 from .leg_metrics import leg_metrics, LegMetrics, line_summary
+from .metrics import params_limits, run_report, trajectory_metrics
 from .mission import Mission
+from .plotting import plot_depth_profile, plot_track, plot_trajectory, write_csv
 from .scenarios import AxisSchedule, Scenario, Schedule
 from .simulation import build_closed_loop, simulate, Trajectory
 from .vehicle import Setpoints, VehicleState
@@ -40,7 +45,7 @@ from .vehicle import Setpoints, VehicleState
 #: Params-file section (and ROS node name) of the guidance.
 GUIDANCE_NODE = 'guidance'
 #: Seconds added to a mission's estimated duration (turns, depth changes).
-DURATION_MARGIN = 60.0
+DURATION_MARGIN = 30.0
 
 
 def guidance_settings(params: Mapping[str, Mapping[str, Any]],
@@ -175,6 +180,21 @@ class MissionRun:
     complete: bool
     current: Tuple[float, float]
 
+    @classmethod
+    def from_outputs(cls, mission: Mission, trajectory: Trajectory, guide: Guide,
+                     outputs: Sequence[GuidanceOutput],
+                     current: Tuple[float, float]) -> 'MissionRun':
+        """Assemble a run from the guide that flew it and its output at each instant."""
+        legs = guide.follower.legs
+        return cls(
+            mission=mission, trajectory=trajectory, law=guide.settings.law, legs=legs,
+            run_in=guide.run_in,
+            leg_index=np.array([len(legs) if o.complete else o.leg for o in outputs]),
+            along_track=np.array([o.along_track for o in outputs]),
+            cross_track=np.array([o.cross_track for o in outputs]),
+            crab=np.array([o.crab for o in outputs]), complete=outputs[-1].complete,
+            current=current)
+
     def leg_metrics(self) -> List[LegMetrics]:
         """Return the per-leg metrics (true position; see :mod:`.leg_metrics`)."""
         trajectory = self.trajectory
@@ -219,8 +239,7 @@ def run_mission(mission: Mission, plant_name: Optional[str] = None,
     guide = make_guide(params, law)
     guide.set_path(mission.waypoints)
     plant, autopilot, plant_name = build_closed_loop(params, plant_name, seed)
-    current = getattr(plant, 'current', None)
-    current = (0.0, 0.0) if current is None else tuple(float(v) for v in current.ned()[:2])
+    current = plant_current(plant)
     if duration is None:
         duration = estimated_duration(build_legs(mission.waypoints, guide.settings.dive_angle),
                                       current, autopilot.control_period)
@@ -229,13 +248,69 @@ def run_mission(mission: Mission, plant_name: Optional[str] = None,
     trajectory = simulate(plant, autopilot, mission_scenario(mission, start, duration),
                           plant_name=plant_name, progress=progress,
                           through_odometry=through_odometry, guidance=source)
-    outputs = source.outputs
-    return MissionRun(
-        mission=mission, trajectory=trajectory, law=guide.settings.law,
-        legs=guide.follower.legs, run_in=guide.run_in,
-        leg_index=np.array([len(guide.follower.legs) if o.complete else o.leg
-                            for o in outputs]),
-        along_track=np.array([o.along_track for o in outputs]),
-        cross_track=np.array([o.cross_track for o in outputs]),
-        crab=np.array([o.crab for o in outputs]), complete=outputs[-1].complete,
-        current=current)
+    return MissionRun.from_outputs(mission, trajectory, guide, source.outputs, current)
+
+
+def plant_current(plant) -> Tuple[float, float]:
+    """Return the horizontal current (north, east m/s) of a plant (0 for one without)."""
+    current = getattr(plant, 'current', None)
+    return (0.0, 0.0) if current is None else tuple(float(v) for v in current.ned()[:2])
+
+
+def legs_table(report: Mapping[str, Any]) -> str:
+    """Format the per-leg figures of :meth:`MissionRun.report` as a text table."""
+    def cell(value, digits=2):
+        return '-' if value is None else f'{value:.{digits}f}'
+
+    lines = [f'mission {report["mission"]} ({report["law"]}): '
+             + ('complete' if report['complete'] else 'NOT complete'),
+             f'{"leg":>4} {"kind":8} {"time s":>8} {"path m":>8} {"xte rms":>8} '
+             f'{"xte max":>8} {"overshoot":>9} {"turn deg":>8}']
+    for leg in report['legs']:
+        kind = 'run-in' if leg['leg'] < 0 else 'line' if leg['line'] else 'transit'
+        turn = None if leg['turn'] is None else math.degrees(leg['turn'])
+        lines.append(f'{leg["leg"]:>4} {kind:8} {cell(leg["time"], 1):>8} '
+                     f'{cell(leg["path_length"], 1):>8} {cell(leg["cross_track_rms"]):>8} '
+                     f'{cell(leg["cross_track_max"]):>8} {cell(leg["overshoot"]):>9} '
+                     f'{cell(turn, 0):>8}' + ('  LOOP' if leg['loop'] else ''))
+    return '\n'.join(lines)
+
+
+def write_guidance_csv(run: MissionRun, path: os.PathLike) -> Path:
+    """Write the guidance log (time s, leg, along-track m, cross-track m, crab rad) as CSV."""
+    path = Path(path)
+    table = np.column_stack([run.trajectory.time, run.leg_index, run.along_track,
+                             run.cross_track, run.crab])
+    np.savetxt(path, table, delimiter=',', header='time,leg,along_track,cross_track,crab',
+               comments='', fmt='%.10g')
+    return path
+
+
+def write_mission(run: MissionRun, out: os.PathLike, params: Mapping[str, Mapping[str, Any]],
+                  plots: bool = True) -> Dict[str, Any]:
+    """
+    Write a flown mission into ``out``: CSVs, PNGs and metrics.json; return the report.
+
+    ``trajectory.csv``, ``guidance.csv``, the axis figures, ``track.png`` (XY map)
+    and ``depth_profile.png``; ``metrics.json`` is the scenario report of
+    :func:`~auv_mpc_ros.core.metrics.run_report` plus ``mission`` (per-leg figures).
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    trajectory = run.trajectory
+    limits = params_limits(params)
+    write_csv(trajectory, out / 'trajectory.csv')
+    write_guidance_csv(run, out / 'guidance.csv')
+    if plots:
+        plot_trajectory(trajectory, out, limits)
+        waypoints = [(leg.start.north, leg.start.east) for leg in run.legs] + [
+            (run.legs[-1].end.north, run.legs[-1].end.east)]
+        plot_track(trajectory, waypoints, out / 'track.png', run.current,
+                   f'{run.mission.name} ({run.law.value}) on {trajectory.plant_name}')
+        plot_depth_profile(trajectory, out / 'depth_profile.png',
+                           params[node_name('depth')]['limits.pitch_max'])
+    report = run_report(trajectory, trajectory_metrics(trajectory, limits))
+    report['mission'] = run.report()
+    with open(out / 'metrics.json', 'w') as stream:
+        json.dump(report, stream, indent=2)
+    return report
