@@ -175,7 +175,7 @@
     lookahead: 10.0              # m, LOS lookahead distance Delta
     adaptation_gain: 0.008       # rad/(m s), ALOS crab-angle adaptation gain gamma
     switch_distance: 10.0        # m: next leg when the along-track distance left is below this
-    dive_angle: 0.26             # rad (15 deg), steepest depth ramp along a leg; below the
+    dive_angle: 0.2              # rad (11.5 deg), steepest depth ramp along a leg; below the
                                  # depth controller's limits.pitch_max
     max_crab: 0.6                # rad, bound of the crab-angle estimate
     capture_distance: 2.0        # m: the crab adapts on a leg once the cross-track error is

@@ -220,3 +220,16 @@ def test_the_crab_adapts_only_once_the_leg_is_captured():
     follower.step(12.0, 1.5)
     assert follower.step(14.0, 1.5).crab > 0.0
     assert follower.step(16.0, 8.0).crab > 0.0  # captured: it keeps adapting
+
+
+def test_the_depth_set_point_is_continuous_across_a_leg_switch():
+    angle = 0.2
+    dive = [Waypoint(0.0, 0.0, 0.0, SPEED), Waypoint(100.0, 0.0, 20.0, SPEED),
+            Waypoint(300.0, 0.0, 20.0, SPEED)]
+    follower = PathFollower(build_legs(dive, angle), GuidanceSettings(dive_angle=angle))
+    before = follower.step(89.9, 0.0)
+    after = follower.step(90.1, 0.0)
+    assert (before.leg, after.leg) == (0, 1)
+    # The ramp goes on from the switch (it would have reached 20 m only at 98.7 m).
+    assert after.setpoints.depth - before.setpoints.depth == pytest.approx(0.2 * math.tan(angle))
+    assert follower.step(200.0, 0.0).setpoints.depth == 20.0

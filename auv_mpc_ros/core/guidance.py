@@ -88,7 +88,7 @@ class GuidanceSettings:
     lookahead: float = 10.0
     adaptation_gain: float = 0.008
     switch_distance: float = 10.0
-    dive_angle: float = 0.26
+    dive_angle: float = 0.2
     max_crab: float = 0.6
     capture_distance: float = 2.0
     period: float = 0.2
@@ -262,7 +262,9 @@ class PathFollower:
     replaces that component of the estimate, the component along the old leg
     is kept, and the new leg starts from the crab that estimate implies.  So a
     lawnmower's return line starts with the opposite crab, a transit leg with
-    what the earlier lines taught about the current along them.
+    what the earlier lines taught about the current along them.  The depth set
+    point is continuous too: each leg's ramp starts from the set point at the
+    switch, measured along the new leg from where the vehicle switched.
 
     :param legs: the legs to fly (see :func:`build_legs`).
     :param settings: law and tuning.
@@ -281,6 +283,9 @@ class PathFollower:
         self.complete = False
         #: The cross-track error of the leg flown has come within capture_distance.
         self.captured = False
+        #: Depth set point of the last step (m; None before the first).
+        self.depth_setpoint: Optional[float] = None
+        self._ramp = (self.legs[0].start_depth, 0.0)  # (start depth m, along-track origin m)
 
     def replace_legs(self, legs: Sequence[Leg]) -> None:
         """Fly ``legs`` from now on, keeping the current estimate (bumpless crab hand-over)."""
@@ -292,6 +297,7 @@ class PathFollower:
         self.complete = False
         self.captured = False
         self.crab = self._crab_from_current()
+        self._ramp = (self.legs[0].start_depth, 0.0)
 
     def _store_current(self) -> None:
         leg = self.legs[self.leg]
@@ -324,11 +330,18 @@ class PathFollower:
             if left > settings.switch_distance:
                 return along, cross
             self._store_current()
+            depth = self._ramped_depth(along)
             self.leg += 1
             self.captured = False
             self.crab = self._crab_from_current()
             leg = self.legs[self.leg]
             along, cross = track_errors(north, east, leg.start, leg.angle)
+            self._ramp = (depth, along)
+
+    def _ramped_depth(self, along: float) -> float:
+        leg = self.legs[self.leg]
+        start, origin = self._ramp
+        return ramped_depth(along - origin, start, leg.end_depth, self.settings.dive_angle)
 
     def step(self, north: float, east: float) -> GuidanceOutput:
         """
@@ -345,7 +358,8 @@ class PathFollower:
         along, cross = self._switch_if_due(north, east)
         leg = self.legs[self.leg]
         heading = los_heading(leg.angle, cross, settings.lookahead, self.crab)
-        depth = ramped_depth(along, leg.start_depth, leg.end_depth, settings.dive_angle)
+        depth = self._ramped_depth(along)
+        self.depth_setpoint = depth
         output = GuidanceOutput(Setpoints(leg.speed, heading, depth), self.leg, along, cross,
                                 self.crab, self.complete)
         self.captured = self.captured or abs(cross) <= settings.capture_distance
@@ -381,7 +395,8 @@ class Guide:
     one stays on a ValueError); the next :meth:`step` starts it from the
     vehicle's position: a run-in leg from there to the first waypoint when it
     is more than ``switch_distance`` away, the depth ramp starting at the
-    vehicle's depth, the crab estimate carried over.  Both the headless
+    depth set point flown (the vehicle's depth for a first path), the crab
+    estimate carried over.  Both the headless
     simulator and the ROS guidance node fly a mission through this class.
 
     :param settings: law and tuning.
@@ -419,6 +434,8 @@ class Guide:
             self.settings.switch_distance, 1.0)
         if run_in:
             waypoints = (Waypoint(north, east, down, first.speed),) + waypoints
+        if self.follower is not None and self.follower.depth_setpoint is not None:
+            down = self.follower.depth_setpoint  # bumpless: from the set point flown
         legs = build_legs(waypoints, self.settings.dive_angle, start_depth=down)
         self.run_in = int(run_in)
         if self.follower is None:
