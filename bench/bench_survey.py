@@ -122,11 +122,12 @@ def main() -> None:
         print(check('turn overshoot of the next line (m)', lines['overshoot'], OVERSHOOT_TARGET))
         print(check('loops', lines['loops'], 0))
         print(check('max |pitch| (deg)', math.degrees(pitch), math.degrees(pitch_max)))
+        rudder, stern = (reversals_per_minute(trajectory.command(axis), period)
+                         for axis in ('steering', 'depth'))
         print(f'  mission complete: {report["complete"]}; time '
               f'{sum(leg["time"] or 0.0 for leg in report["legs"]):.1f} s, path '
               f'{sum(leg["path_length"] or 0.0 for leg in report["legs"]):.1f} m; fin reversals '
-              f'per minute: rudder {reversals_per_minute(trajectory.command("steering"), period):.1f}'
-              f', stern plane {reversals_per_minute(trajectory.command("depth"), period):.1f}')
+              f'per minute: rudder {rudder:.1f}, stern plane {stern:.1f}')
 
 
 if __name__ == '__main__':
