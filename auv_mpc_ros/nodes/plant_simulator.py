@@ -40,10 +40,9 @@ import sys
 import time
 from typing import Callable, List, Mapping, Optional
 
-from auv_mpc_ros.core.actuators import ActuatorLimits
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, node_name
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.plants import initial_state, make_plant
+from auv_mpc_ros.core.plants import actuator_limits, initial_state, make_plant
 from auv_mpc_ros.core.vehicle import Commands
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, params_files, \
@@ -56,7 +55,6 @@ from rosgraph_msgs.msg import Clock as ClockMessage
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-_NANOSECONDS = 1_000_000_000
 _WARN_PERIOD = 5.0  # s between repeated warnings
 
 
@@ -115,7 +113,7 @@ class PlantSimulator(Node):
         self.rejected_commands = 0
         self.saturated_commands = 0
         self._reported = (0, 0)
-        limits = ActuatorLimits.from_params(self.params)
+        limits = actuator_limits(self.params)
         #: Actuator range of each axis (N or rad): commands outside it are saturated.
         self.command_ranges = {'speed': (limits.thrust_min, limits.thrust_max),
                                'steering': (-limits.fin_max, limits.fin_max),
@@ -218,7 +216,7 @@ class PlantSimulator(Node):
         t = self.instant * self.control_period
         for hook in self._hooks:
             hook(t)
-        stamp = conversions.time_message(round(t * _NANOSECONDS))
+        stamp = conversions.time_message(round(t * conversions.NANOSECONDS))
         self.instant_state = self.plant.state
         self.instant_measured = measured = self.plant.measure()
         self._instant_messages = (
