@@ -213,7 +213,7 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
             setpoint = Setpoints(*setpoint_rows[k])
         else:
             setpoint = guidance(k, seen)
-            setpoints[k] = (setpoint.speed, setpoint.heading, setpoint.depth)
+            log['setpoints'][k] = (setpoint.speed, setpoint.heading, setpoint.depth)
         commands, results = autopilot.step(seen, setpoint)
         state_log[k] = _state_values(state)
         measured_log[k] = _state_values(measured)
