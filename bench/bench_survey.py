@@ -35,8 +35,9 @@ from pathlib import Path
 from auv_mpc_ros.core.autopilot import node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.guidance import crab_equilibrium, cross_current, LosLaw, Waypoint
+from auv_mpc_ros.core.guide import guidance_settings
 from auv_mpc_ros.core.mission import find_mission_file, load_mission, Mission
-from auv_mpc_ros.core.survey import guidance_settings, legs_table, run_mission, write_mission
+from auv_mpc_ros.core.survey import legs_table, run_mission, write_mission
 import numpy as np
 
 RMS_TARGET = 0.5

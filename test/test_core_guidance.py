@@ -18,9 +18,9 @@ import math
 
 from auv_mpc_ros.core.frames import wrap_angle
 from auv_mpc_ros.core.guidance import (
-    build_legs, check_waypoints, crab_equilibrium, crab_rate, cross_current, GuidanceSettings,
-    Guide, los_heading, los_offset, LosLaw, PathFollower, ramped_depth, track_errors,
-    Waypoint)
+    build_legs, crab_equilibrium, crab_rate, cross_current, GuidanceSettings, los_heading,
+    los_offset, LosLaw, PathFollower, ramped_depth, track_errors, Waypoint)
+from auv_mpc_ros.core.guide import check_waypoints, Guide
 import pytest
 
 SPEED = 1.54

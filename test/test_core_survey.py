@@ -20,8 +20,9 @@ import math
 from auv_mpc_ros import sim_cli
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.guidance import crab_equilibrium, LosLaw, Waypoint
+from auv_mpc_ros.core.guide import guidance_settings
 from auv_mpc_ros.core.mission import Mission
-from auv_mpc_ros.core.survey import guidance_settings, run_mission
+from auv_mpc_ros.core.survey import run_mission
 import numpy as np
 import pytest
 
@@ -58,8 +59,8 @@ def test_alos_removes_the_offset_plain_los_keeps_in_a_cross_current(flown):
 def test_the_guidance_set_points_are_flown_one_period_later(flown):
     run = flown[LosLaw.ALOS]
     headings = run.trajectory.setpoint('steering')
-    # Row 0 flies the first guidance output at once; row k the output of k - 1 (as in ROS).
-    assert headings[0] == pytest.approx(0.0)
+    # Row 0 flies the start set points; row k the guidance output of k - 1 (as in ROS).
+    assert headings[0] == 0.0
     crab, cross = run.crab, run.cross_track
     expected = -crab[:-1] - np.arctan(cross[:-1] / guidance_settings(load_params()).lookahead)
     np.testing.assert_allclose(headings[1:], expected, atol=1e-12)

@@ -16,9 +16,10 @@
 Fly a mission headless: the guidance on top of the closed loop, at the control period.
 
 The guidance steps once per control instant on the state the autopilot sees,
-and its set points are flown from the next instant on (the first ones at
-once): the order in which the ROS guidance node and the controllers meet in
-lockstep, so a headless mission equals the ROS run bit for bit.
+and its set points are flown from the next instant on (the start set points
+at the first instant): the order in which the ROS guidance node and the
+controllers meet in lockstep, so a headless mission equals the ROS run bit
+for bit.
 """
 
 from dataclasses import astuple, dataclass
@@ -32,8 +33,9 @@ import numpy as np
 
 from .autopilot import node_name
 from .config import load_params
-from .guidance import (build_legs, cross_current, GuidanceOutput, GuidanceSettings, Guide, Leg,
-                       LosLaw, path_angle, Waypoint)
+from .guidance import (build_legs, cross_current, GuidanceOutput, GuidanceSettings, Leg, LosLaw,
+                       path_angle, Waypoint)
+from .guide import Guide, make_guide
 from .leg_metrics import leg_metrics, LegMetrics, line_summary
 from .metrics import params_limits, run_report, trajectory_metrics
 from .mission import Mission
@@ -42,58 +44,8 @@ from .scenarios import AxisSchedule, Scenario, Schedule
 from .simulation import build_closed_loop, simulate, Trajectory
 from .vehicle import Setpoints, VehicleState
 
-#: Params-file section (and ROS node name) of the guidance.
-GUIDANCE_NODE = 'guidance'
 #: Seconds added to a mission's estimated duration (turns, depth changes).
 DURATION_MARGIN = 30.0
-
-
-def guidance_settings(params: Mapping[str, Mapping[str, Any]],
-                      law: Optional[LosLaw] = None) -> GuidanceSettings:
-    """
-    Build the guidance tuning of a params file (``guidance`` section).
-
-    :param params: :func:`~auv_mpc_ros.core.config.load_params` output.
-    :param law: overrides ``guidance.law``.
-    ValueError naming the parameter; the dive angle must stay below the
-    depth controller's ``limits.pitch_max``.
-    """
-    section = params[GUIDANCE_NODE]
-    try:
-        law = LosLaw(section['law']) if law is None else law
-    except ValueError:
-        laws = [member.value for member in LosLaw]
-        raise ValueError(f"guidance parameter 'law' must be one of {laws}, got "
-                         f"{section['law']!r}") from None
-    names = ('lookahead', 'adaptation_gain', 'switch_distance', 'dive_angle', 'max_crab',
-             'capture_distance')
-    try:
-        settings = GuidanceSettings(law, *(float(section[name]) for name in names),
-                                    period=float(section['control_period']))
-    except (TypeError, ValueError) as error:
-        raise ValueError(f'guidance parameters: {error}') from None
-    pitch_max = params[node_name('depth')]['limits.pitch_max']
-    if not settings.dive_angle < pitch_max:
-        raise ValueError(f"guidance parameter 'dive_angle' ({settings.dive_angle} rad) must be "
-                         f"below the depth controller's limits.pitch_max ({pitch_max} rad)")
-    return settings
-
-
-Range = Tuple[float, float]
-
-
-def setpoint_ranges(params: Mapping[str, Mapping[str, Any]]) -> Tuple[Range, Range]:
-    """Return the accepted (depth range m, speed range m/s): the controllers' setpoint.* limits."""
-    def limits(axis: str) -> Tuple[float, float]:
-        section = params[node_name(axis)]
-        return (float(section.get('setpoint.min', 0.0)),
-                float(section.get('setpoint.max', math.inf)))
-    return limits('depth'), limits('speed')
-
-
-def make_guide(params: Mapping[str, Mapping[str, Any]], law: Optional[LosLaw] = None) -> Guide:
-    """Build the :class:`Guide` of a params file (tuning and accepted ranges)."""
-    return Guide(guidance_settings(params, law), *setpoint_ranges(params))
 
 
 class GuidedSetpoints:
@@ -101,24 +53,27 @@ class GuidedSetpoints:
     The set-point source :func:`simulate` takes for a mission (its ``guidance``).
 
     Call k steps the guide on the seen state of instant k and returns the set
-    points computed at k - 1 (at k = 0 those of k = 0).  ``outputs`` logs
-    each step's :class:`GuidanceOutput` (progress at instant k).
+    points it computed at k - 1; at k = 0 the start set points (those the
+    launcher's mission node publishes before the first instant).  ``outputs``
+    logs each step's :class:`GuidanceOutput` (the progress at instant k).
+
+    :param guide: the guide, with its path.
+    :param start: the set points of instant 0 (see :func:`start_setpoints`).
     """
 
-    def __init__(self, guide: Guide):
+    def __init__(self, guide: Guide, start: Setpoints):
         """Wrap ``guide``, which must already have its path."""
         if not guide.has_path:
             raise ValueError('the guide has no path to fly')
         self.guide = guide
         self.outputs: List[GuidanceOutput] = []
-        self._held: Optional[Setpoints] = None
+        self._held = start
 
     def __call__(self, k: int, seen: VehicleState) -> Setpoints:
         """Return the set points flown at instant ``k`` (see the class docstring)."""
         output = self.guide.step(seen.north, seen.east, seen.down)
         self.outputs.append(output)
-        flown = output.setpoints if self._held is None else self._held
-        self._held = output.setpoints
+        flown, self._held = self._held, output.setpoints
         return flown
 
 
@@ -244,7 +199,7 @@ def run_mission(mission: Mission, plant_name: Optional[str] = None,
         duration = estimated_duration(build_legs(mission.waypoints, guide.settings.dive_angle),
                                       current, autopilot.control_period)
     start = start_setpoints(mission, guide.settings)
-    source = GuidedSetpoints(guide)
+    source = GuidedSetpoints(guide, start)
     trajectory = simulate(plant, autopilot, mission_scenario(mission, start, duration),
                           plant_name=plant_name, progress=progress,
                           through_odometry=through_odometry, guidance=source)
