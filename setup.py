@@ -32,6 +32,7 @@ EXECUTABLES = {
     'auv_mpc_setpoint': 'auv_mpc_ros.setpoint_cli:main',
     'auv_mpc_sim': 'auv_mpc_ros.sim_cli:main',
     'auv_mpc_design': 'auv_mpc_ros.design_cli:main',
+    'guidance': 'auv_mpc_ros.nodes.guidance_node:main',
 }
 
 # The interpreter that installs the package runs its executables (as for console scripts),
@@ -70,6 +71,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/config/missions', glob('config/missions/*')),
         ('share/' + PACKAGE + '/config/vehicles', glob('config/vehicles/*.yaml')),
         ('lib/' + PACKAGE, _ros2_run_launchers()),
     ],

@@ -160,7 +160,7 @@ class Mission(Node):
             for controller in controllers:
                 j = AXES.index(controller.axis)
                 self._record_result(row, j, controller.last_result)
-                sent, flown = log['setpoints'][row, j], controller.setpoint
+                sent, flown = log['setpoints'][row, j], controller.flown_setpoint
                 if flown is not None and flown not in (sent, wrap_angle(sent)):
                     log['setpoints'][row, j] = flown  # one from another publisher
             self.complete = row + 1

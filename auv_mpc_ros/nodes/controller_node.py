@@ -152,6 +152,8 @@ class ControllerNode(Node):
         self.setpoint: Optional[float] = None
         self.state: Optional[VehicleState] = None
         self.last_result: Optional[StepResult] = None
+        #: The set point of the last MPC step (``setpoint`` may have changed since).
+        self.flown_setpoint: Optional[float] = None
         #: Counts since the start: bad set points and states ignored, solver fallbacks,
         #: entries into the failsafe.
         self.rejected_setpoints = 0
@@ -219,7 +221,7 @@ class ControllerNode(Node):
                                       f'waiting for set point on {self._setpoint_topic}')
             return None
         result = self.controller.step(self.state, self.setpoint)
-        self.last_result = result
+        self.last_result, self.flown_setpoint = result, self.setpoint
         self._command_publisher.publish(Float64(data=result.input))
         if result.status is StepStatus.FALLBACK:
             self.fallbacks += 1

@@ -31,6 +31,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.guide import GUIDANCE_NODE
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
@@ -214,6 +215,30 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
 }
 
 
+GUIDANCE_SPECS: Dict[str, ParamSpec] = {  # the guidance node (docs/guidance.md)
+    'control_period': _ro(float, "guidance period: the autopilots' control period (s)",
+                          0.01, 10.0),
+    'lockstep': _ro(bool, 'sim-time lockstep: step on each odometry instant of the plant'),
+    'law': ParamSpec(str, "guidance law: alos (adaptive LOS, removes a current's offset) or "
+                     'los (plain LOS)'),
+    'lookahead': ParamSpec(float, 'LOS lookahead distance (m)', 0.1, 1000.0),
+    'adaptation_gain': ParamSpec(float, 'ALOS crab-angle adaptation gain (rad/(m s))',
+                                 0.0, 1.0),
+    'switch_distance': ParamSpec(float, 'next leg when the along-track distance left is '
+                                 'below this (m)', 0.0, 1000.0),
+    'dive_angle': ParamSpec(float, 'steepest depth ramp along a leg (rad)', 0.01, 1.5),
+    'max_crab': ParamSpec(float, 'bound of the crab-angle estimate (rad)', 0.01, 1.5),
+    'capture_distance': ParamSpec(float, 'the crab adapts once the cross-track error is '
+                                  'within this (m)', 0.01, 1000.0),
+    'path_speed': ParamSpec(float, 'speed of the legs of a mission/path message (m/s)',
+                            0.0, 5.0),
+    'mission_file': _ro(str, 'mission file (YAML or CSV) flown from the start; empty: wait '
+                        'for mission/path'),
+    'cross_track_warn': ParamSpec(float, '/diagnostics WARN above this cross-track error (m)',
+                                  0.0, 1000.0),
+}
+
+
 def describe(node: str, name: str) -> Optional[ParamSpec]:
     """Return the spec of parameter ``name`` of ``node``, or None if the table lacks it."""
     spec = node_specs(node).get(name)
@@ -228,6 +253,8 @@ def node_specs(node: str) -> Dict[str, ParamSpec]:
     """Return the parameter table of ``node`` (plant_simulator or <axis>_controller)."""
     if node == PLANT_NODE:
         return PLANT_SPECS
+    if node == GUIDANCE_NODE:
+        return GUIDANCE_SPECS
     for axis in AXES:
         if node == node_name(axis):
             return {**_CONTROLLER_SPECS, **_AXIS_SPECS[axis]}
