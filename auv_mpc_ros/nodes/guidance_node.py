@@ -152,7 +152,8 @@ class GuidanceNode(Node):
         self.outputs: Optional[List[GuidanceOutput]] = [] if record else None
         self.state: Optional[VehicleState] = None
         self.last_output: Optional[GuidanceOutput] = None
-        #: Counts since the start: paths and odometry messages rejected.
+        #: Counts since the start: paths accepted and rejected, odometry messages rejected.
+        self.accepted_paths = 0
         self.rejected_paths = 0
         self.rejected_states = 0
         self._problem = ''
@@ -287,6 +288,7 @@ class GuidanceNode(Node):
             self.get_logger().error(f'{self._problem}; {keeping}')
             return
         self._problem = ''
+        self.accepted_paths += 1
         self.mission_name = self._path_topic
         self.get_logger().info(f'new path of {len(waypoints)} waypoints on {self._path_topic}: '
                                'flying it from the current position')
