@@ -25,9 +25,12 @@ from pathlib import Path
 import sys
 from typing import Any, Callable, Mapping, TextIO
 
+from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.guidance import LosLaw
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, trajectory_metrics
 from auv_mpc_ros.core.mission import find_mission_file, load_mission
+from auv_mpc_ros.core.run_files import check_writable
+from auv_mpc_ros.core.simulation import control_steps
 from auv_mpc_ros.core.survey import legs_table, run_mission, write_mission
 
 #: ``--law`` choices.
@@ -54,9 +57,12 @@ def run(args: argparse.Namespace, params: Mapping[str, Mapping[str, Any]], plant
     shown = {'auto': sys.stderr.isatty(), 'always': True, 'never': False}[args.progress]
     progress = progress_bar(sys.stderr, f'{mission.name} on {plant_name}') if shown else None
     law = None if args.law is None else LosLaw(args.law)
+    if args.duration is not None:  # before any file is made
+        control_steps(args.duration, params[node_name(AXES[0])]['control_period'])
+    out = check_writable(args.out if args.out is not None
+                         else Path('runs') / f'{mission.name}_{plant_name}')
     flown = run_mission(mission, plant_name, params, law=law, duration=args.duration,
                         seed=args.seed, progress=progress)
-    out = args.out if args.out is not None else Path('runs') / f'{mission.name}_{plant_name}'
     report = write_mission(flown, out, params, plots=not args.no_plots)
     trajectory = flown.trajectory
     print(f'{mission.name} on {plant_name}: {trajectory.duration:g} s simulated in '

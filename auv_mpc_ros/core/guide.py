@@ -27,6 +27,7 @@ from typing import Any, Mapping, Optional, Sequence, Tuple
 from .autopilot import node_name
 from .guidance import (build_legs, GuidanceOutput, GuidanceSettings, LosLaw, PathFollower,
                        Waypoint)
+from .setpoint_range import setpoint_ranges
 
 #: Params-file section (and ROS node name) of the guidance.
 GUIDANCE_NODE = 'guidance'
@@ -61,18 +62,6 @@ def guidance_settings(params: Mapping[str, Mapping[str, Any]],
         raise ValueError(f"guidance parameter 'dive_angle' ({settings.dive_angle} rad) must be "
                          f"below the depth controller's limits.pitch_max ({pitch_max} rad)")
     return settings
-
-
-Range = Tuple[float, float]
-
-
-def setpoint_ranges(params: Mapping[str, Mapping[str, Any]]) -> Tuple[Range, Range]:
-    """Return the accepted (depth range m, speed range m/s): the controllers' setpoint.* limits."""
-    def limits(axis: str) -> Tuple[float, float]:
-        section = params[node_name(axis)]
-        return (float(section.get('setpoint.min', 0.0)),
-                float(section.get('setpoint.max', math.inf)))
-    return limits('depth'), limits('speed')
 
 
 def check_waypoints(waypoints: Sequence[Waypoint], depth_range: Tuple[float, float],
@@ -162,4 +151,5 @@ class Guide:
 
 def make_guide(params: Mapping[str, Mapping[str, Any]], law: Optional[LosLaw] = None) -> Guide:
     """Build the :class:`Guide` of a params file (tuning and accepted ranges)."""
-    return Guide(guidance_settings(params, law), *setpoint_ranges(params))
+    ranges = setpoint_ranges(params)
+    return Guide(guidance_settings(params, law), ranges['depth'], ranges['speed'])

@@ -23,7 +23,6 @@ for bit.
 """
 
 from dataclasses import astuple, dataclass
-import json
 import math
 import os
 from pathlib import Path
@@ -40,6 +39,7 @@ from .leg_metrics import leg_metrics, LegMetrics, line_summary
 from .metrics import params_limits, run_report, trajectory_metrics
 from .mission import Mission
 from .plotting import plot_depth_profile, plot_track, plot_trajectory, write_csv
+from .run_files import write_json
 from .scenarios import AxisSchedule, Scenario, Schedule
 from .simulation import build_closed_loop, simulate, Trajectory
 from .vehicle import Setpoints, VehicleState
@@ -266,6 +266,5 @@ def write_mission(run: MissionRun, out: os.PathLike, params: Mapping[str, Mappin
                            params[node_name('depth')]['limits.pitch_max'])
     report = run_report(trajectory, trajectory_metrics(trajectory, limits))
     report['mission'] = run.report()
-    with open(out / 'metrics.json', 'w') as stream:
-        json.dump(report, stream, indent=2)
+    write_json(out / 'metrics.json', report)
     return report
