@@ -15,13 +15,16 @@
 """The guidance node: in lockstep equal to the headless mission, paths in, bad input out."""
 
 import itertools
+import json
 import math
 import os
+import subprocess
+import sys
 
 from auv_mpc_ros.core.config import default_params_file, load_params
 from auv_mpc_ros.core.mission import load_mission
-from auv_mpc_ros.core.survey import run_mission
-from auv_mpc_ros.launcher.guided import fly_mission
+from auv_mpc_ros.core.survey import run_mission, write_mission
+from auv_mpc_ros.launcher.survey_lockstep import fly_survey
 import numpy as np
 import pytest
 import rclpy
@@ -45,8 +48,8 @@ def test_a_lockstep_mission_equals_the_headless_run(mission_file):
     context = rclpy.context.Context()
     rclpy.init(context=context)
     try:
-        ros = fly_mission(context, default_params_file(), mission_file, 'remus100',
-                          duration=60.0, namespace=namespace())
+        ros = fly_survey(context, default_params_file(), mission_file, 'remus100',
+                         duration=60.0, namespace=namespace())
     finally:
         rclpy.shutdown(context=context)
     headless = run_mission(load_mission(mission_file), 'remus100', load_params(),
@@ -60,3 +63,55 @@ def test_a_lockstep_mission_equals_the_headless_run(mission_file):
                                       err_msg=name)
     assert ros.leg_index.max() == 1  # it turned the corner
     assert math.isclose(ros.trajectory.setpoint('speed')[-1], 1.3)
+
+
+def launch(*arguments, timeout=300):
+    process = subprocess.run(
+        [sys.executable, '-m', 'auv_mpc_ros.launcher', '--namespace', namespace(), '--quiet',
+         *arguments], capture_output=True, text=True, timeout=timeout)
+    assert 'Traceback' not in process.stderr, process.stderr
+    return process
+
+
+def test_auv_mpc_launch_flies_a_mission_with_the_headless_outputs(mission_file, tmp_path):
+    out = tmp_path / 'ros'
+    process = launch('--mission', str(mission_file), '--duration', '40', '--plant', 'remus100',
+                     '--out', str(out))
+    assert process.returncode == 0, process.stderr
+    for name in ('trajectory.csv', 'guidance.csv', 'track.png', 'depth_profile.png',
+                 'depth.png'):
+        assert (out / name).is_file(), name
+    report = json.loads((out / 'metrics.json').read_text())
+    assert [leg['leg'] for leg in report['mission']['legs']] == [0, 1]
+    headless = run_mission(load_mission(mission_file), 'remus100', load_params(),
+                           duration=40.0, through_odometry=True)
+    write_mission(headless, tmp_path / 'headless', load_params(), plots=False)
+    other = tmp_path / 'headless'
+    assert (out / 'guidance.csv').read_text() == (other / 'guidance.csv').read_text()
+    ros_table, headless_table = (np.genfromtxt(folder / 'trajectory.csv', delimiter=',',
+                                               names=True) for folder in (out, other))
+    for name in ros_table.dtype.names:
+        if not name.startswith('solve_time'):  # wall-clock figures
+            np.testing.assert_array_equal(ros_table[name], headless_table[name], err_msg=name)
+
+
+def test_auv_mpc_launch_flies_a_mission_across_processes(mission_file, tmp_path):
+    process = launch('--mission', str(mission_file), '--duration', '30', '--processes',
+                     '--out', str(tmp_path))
+    assert process.returncode == 0, process.stderr
+    table = np.genfromtxt(tmp_path / 'trajectory.csv', delimiter=',', names=True)
+    received = np.isfinite(table['north'])
+    assert received.sum() > 100, process.stderr
+    assert table['north'][received][-1] > 30.0  # it flew up the first leg
+    assert np.abs(table['setpoint_depth'][received][-1] - 10.0) < 2.0
+
+
+@pytest.mark.parametrize('arguments, message', [
+    (['--mission', 'no_such_mission.yaml'], 'not found'),
+    (['--mission', 'lawnmower.yaml', '--depth', '5'], 'no --scenario or held set points'),
+])
+def test_auv_mpc_launch_rejects_bad_missions_in_one_line(arguments, message):
+    process = launch(*arguments, timeout=120)
+    assert process.returncode == 2, process.stderr
+    errors = [line for line in process.stderr.splitlines() if 'error' in line]
+    assert len(errors) == 1 and message in errors[0], process.stderr

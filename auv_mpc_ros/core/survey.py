@@ -42,7 +42,7 @@ from .plotting import plot_depth_profile, plot_track, plot_trajectory, write_csv
 from .run_files import write_json
 from .scenarios import AxisSchedule, Scenario, Schedule
 from .simulation import build_closed_loop, simulate, Trajectory
-from .vehicle import Setpoints, VehicleState
+from .vehicle import Setpoints, STATE_FIELDS, VehicleState
 
 #: Seconds added to a mission's estimated duration (turns, depth changes).
 DURATION_MARGIN = 30.0
@@ -206,6 +206,23 @@ def run_mission(mission: Mission, plant_name: Optional[str] = None,
     return MissionRun.from_outputs(mission, trajectory, guide, source.outputs, current)
 
 
+def replay_mission(mission: Mission, trajectory: Trajectory,
+                   params: Mapping[str, Mapping[str, Any]], current: Tuple[float, float],
+                   law: Optional[LosLaw] = None) -> MissionRun:
+    """
+    Rebuild the guidance log of a flown mission by stepping a fresh guide on its measured states.
+
+    The guide is deterministic, so this is the log of the guide that flew it
+    (a ROS run's guidance node, bit for bit in lockstep).
+    """
+    guide = make_guide(params, law)
+    guide.set_path(mission.waypoints)
+    measured = trajectory.measured
+    columns = [STATE_FIELDS.index(name) for name in ('north', 'east', 'down')]
+    outputs = [guide.step(*row) for row in measured[:, columns].tolist()]
+    return MissionRun.from_outputs(mission, trajectory, guide, outputs, current)
+
+
 def plant_current(plant) -> Tuple[float, float]:
     """Return the horizontal current (north, east m/s) of a plant (0 for one without)."""
     current = getattr(plant, 'current', None)
@@ -241,13 +258,34 @@ def write_guidance_csv(run: MissionRun, path: os.PathLike) -> Path:
     return path
 
 
+def write_survey_files(run: MissionRun, out: os.PathLike,
+                       params: Mapping[str, Mapping[str, Any]]) -> Dict[str, Any]:
+    """
+    Write a mission's own files into ``out``; return its report (:meth:`MissionRun.report`).
+
+    ``guidance.csv``, ``track.png`` (XY map: path, waypoints, track, current) and
+    ``depth_profile.png`` (depth and pitch along the track).
+    """
+    out = Path(out)
+    trajectory = run.trajectory
+    write_guidance_csv(run, out / 'guidance.csv')
+    waypoints = [(leg.start.north, leg.start.east) for leg in run.legs] + [
+        (run.legs[-1].end.north, run.legs[-1].end.east)]
+    plot_track(trajectory, waypoints, out / 'track.png', run.current,
+               f'{run.mission.name} ({run.law.value}) on {trajectory.plant_name}')
+    plot_depth_profile(trajectory, out / 'depth_profile.png',
+                       params[node_name('depth')]['limits.pitch_max'])
+    return run.report()
+
+
 def write_mission(run: MissionRun, out: os.PathLike, params: Mapping[str, Mapping[str, Any]],
                   plots: bool = True) -> Dict[str, Any]:
     """
     Write a flown mission into ``out``: CSVs, PNGs and metrics.json; return the report.
 
-    ``trajectory.csv``, ``guidance.csv``, the axis figures, ``track.png`` (XY map)
-    and ``depth_profile.png``; ``metrics.json`` is the scenario report of
+    ``trajectory.csv`` and the axis figures as for a scenario, the files of
+    :func:`write_survey_files` (``guidance.csv`` alone without ``plots``);
+    ``metrics.json`` is the scenario report of
     :func:`~auv_mpc_ros.core.metrics.run_report` plus ``mission`` (per-leg figures).
     """
     out = Path(out)
@@ -255,16 +293,13 @@ def write_mission(run: MissionRun, out: os.PathLike, params: Mapping[str, Mappin
     trajectory = run.trajectory
     limits = params_limits(params)
     write_csv(trajectory, out / 'trajectory.csv')
-    write_guidance_csv(run, out / 'guidance.csv')
     if plots:
         plot_trajectory(trajectory, out, limits)
-        waypoints = [(leg.start.north, leg.start.east) for leg in run.legs] + [
-            (run.legs[-1].end.north, run.legs[-1].end.east)]
-        plot_track(trajectory, waypoints, out / 'track.png', run.current,
-                   f'{run.mission.name} ({run.law.value}) on {trajectory.plant_name}')
-        plot_depth_profile(trajectory, out / 'depth_profile.png',
-                           params[node_name('depth')]['limits.pitch_max'])
+        mission = write_survey_files(run, out, params)
+    else:
+        write_guidance_csv(run, out / 'guidance.csv')
+        mission = run.report()
     report = run_report(trajectory, trajectory_metrics(trajectory, limits))
-    report['mission'] = run.report()
+    report['mission'] = mission
     write_json(out / 'metrics.json', report)
     return report

@@ -55,6 +55,8 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                         help='ROS 2 params file (default: the installed config/auv_mpc.yaml)')
     parser.add_argument('--scenario', choices=scenario_names(), default=None,
                         help='scenario of config/scenarios.yaml (else hold set points)')
+    parser.add_argument('--mission', help='survey mission file (YAML or CSV, or a name in '
+                        'config/missions/, e.g. lawnmower.yaml) flown by the guidance node')
     parser.add_argument('--depth', type=float, help='held depth set point (m, positive down)')
     parser.add_argument('--heading', type=float,
                         help='held compass heading set point (rad, 0 = north, clockwise)')
@@ -82,6 +84,9 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     if args.scenario is not None and any(
             getattr(args, name) is not None for name in SETPOINT_NAMES):
         parser.error('give either --scenario or held set points, not both')
+    if args.mission is not None and (args.scenario is not None or any(
+            getattr(args, name) is not None for name in SETPOINT_NAMES)):
+        parser.error('--mission flies its own set points: no --scenario or held set points')
     for name in ('duration', *SETPOINT_NAMES):
         value = getattr(args, name)
         if value is not None and not math.isfinite(value):

@@ -33,6 +33,7 @@ from auv_mpc_ros.core.scenarios import Scenario, SETPOINT_NAMES
 from auv_mpc_ros.core.simulation import Trajectory
 from auv_mpc_ros.launcher.mission import Mission
 from auv_mpc_ros.launcher.run import Run, spin
+from auv_mpc_ros.launcher.survey import add_guidance
 from auv_mpc_ros.nodes import qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
 from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
@@ -164,6 +165,9 @@ def run_in_process(run: Run, context: Context) -> float:
                               run.plant, run.args.namespace, run.capacity, run.args.executor)
     wall_time = 0.0
     try:
+        if run.survey is not None:
+            add_guidance(executor, nodes, context, run.params_file, run.survey,
+                         run.args.sim_time, run.args.namespace)
         wall_time = spin(run, executor, nodes['mission'], nodes[PLANT_NODE])
     finally:
         run.finish(nodes['mission'], wall_time)

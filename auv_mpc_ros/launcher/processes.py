@@ -32,6 +32,7 @@ from auv_mpc_ros.core.config import full_name, read_params_file, resolve
 from auv_mpc_ros.launcher.composition import node_overrides
 from auv_mpc_ros.launcher.mission import Mission
 from auv_mpc_ros.launcher.run import Run, spin
+from auv_mpc_ros.launcher.survey import add_guidance
 from auv_mpc_ros.nodes.params import PLANT_NODE
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -102,10 +103,14 @@ def run_processes(run: Run, context: Context) -> float:
                       from_topics=True, namespace=run.args.namespace, context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(mission)
+    nodes = {'mission': mission}
     children: List[subprocess.Popen] = []
     wall_time = 0.0
     with tempfile.TemporaryDirectory(prefix='auv_mpc_launch_') as folder:
         try:
+            if run.survey is not None:  # the guidance runs here, beside the mission
+                add_guidance(executor, nodes, context, run.params_file, run.survey,
+                             run.args.sim_time, run.args.namespace)
             params_file = child_params_file(run, Path(folder))
             for name in CHILD_COMMANDS:
                 children.append(subprocess.Popen(child_command(name, run, params_file),
@@ -115,5 +120,6 @@ def run_processes(run: Run, context: Context) -> float:
             stop_children(children)  # before the params file goes
             run.finish(mission, wall_time)
             executor.shutdown()
-            mission.destroy_node()
+            for node in nodes.values():
+                node.destroy_node()
     return wall_time

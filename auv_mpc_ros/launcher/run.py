@@ -38,6 +38,7 @@ from auv_mpc_ros.core.setpoint_range import check_setpoints
 from auv_mpc_ros.core.simulation import control_steps
 from auv_mpc_ros.core.vehicle import Setpoints
 from auv_mpc_ros.launcher.mission import held_scenario, Mission, status_line
+from auv_mpc_ros.launcher.survey import Survey
 from auv_mpc_ros.nodes.params import PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from auv_mpc_ros.nodes.qos import checked_namespace
@@ -91,12 +92,15 @@ class Run:
         self.params_file = params_file
         self.params = load_params(params_file, args.namespace)
         self.plant = args.plant or self.params[PLANT_NODE]['plant']
-        self.scenario = mission_scenario(args, self.params, self.plant)
+        self.survey = None if args.mission is None else Survey.load(
+            args.mission, self.params, self.plant, args.duration)
+        self.scenario = mission_scenario(args, self.params, self.plant) \
+            if self.survey is None else self.survey.scenario
         check_setpoints({name: self.scenario.schedule.axis(name).values
                          for name in SETPOINT_NAMES}, self.params,
                         f'--scenario {args.scenario}' if args.scenario else 'held set point')
         self.period = self.params[node_name(AXES[0])]['control_period']
-        open_ended = args.duration is None and args.scenario is None
+        open_ended = args.duration is None and args.scenario is None and self.survey is None
         duration = args.duration if args.duration is not None else self.scenario.duration
         self.steps = None if open_ended else control_steps(duration, self.period)
         self.duration = math.inf if open_ended else duration
@@ -147,7 +151,10 @@ class Run:
         missing = int(np.isnan(trajectory.measured[:, 0]).sum())
         if not missing:  # as auv_mpc_sim: metrics.json and the table
             metrics = trajectory_metrics(trajectory, limits)
-            write_json(self.args.out / 'metrics.json', run_report(trajectory, metrics))
+            report = run_report(trajectory, metrics)
+            if self.survey is not None:  # track and depth plots, per-leg figures
+                report['mission'] = self.survey.write(trajectory, self.params, self.args.out)
+            write_json(self.args.out / 'metrics.json', report)
             print(metrics_table(metrics), file=sys.stderr)
         print(f'wrote {rows} control instants to {self.args.out}'
               + (f' ({missing} not received: the log fell behind; no metrics)'

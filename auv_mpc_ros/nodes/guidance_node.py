@@ -42,7 +42,7 @@ bad ``mission_file`` stops the node with one line and exit code 1.
 import functools
 import math
 import sys
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, node_name, SETPOINT_FIELDS
 from auv_mpc_ros.core.config import load_params
@@ -126,15 +126,12 @@ class GuidanceNode(Node):
     :param namespace: node namespace (``/auv`` by default).
     :param controllers: the controllers' params sections (default: the
         installed params file), for the accepted depths, speeds and the pitch limit.
-    :param record: keep every step's :class:`GuidanceOutput` in :attr:`outputs`
-        (for the launcher's mission report).
     :param kwargs: passed to :class:`rclpy.node.Node` (``context``, ``cli_args``,
         ``parameter_overrides``, ...).
     """
 
     def __init__(self, namespace: str = qos.NAMESPACE,
-                 controllers: Optional[Mapping[str, Mapping[str, Any]]] = None,
-                 record: bool = False, **kwargs):
+                 controllers: Optional[Mapping[str, Mapping[str, Any]]] = None, **kwargs):
         """Declare the parameters, load the mission file if any, wire the topics."""
         super().__init__(GUIDANCE_NODE, namespace=namespace, **kwargs)
         self.params = declare_parameters(self, GUIDANCE_NODE)
@@ -149,7 +146,6 @@ class GuidanceNode(Node):
         except ValueError as error:
             raise ParameterError(str(error)) from None
         self.lockstep = self.params['lockstep']
-        self.outputs: Optional[List[GuidanceOutput]] = [] if record else None
         self.state: Optional[VehicleState] = None
         self.last_output: Optional[GuidanceOutput] = None
         #: Counts since the start: paths accepted and rejected, odometry messages rejected.
@@ -206,8 +202,6 @@ class GuidanceNode(Node):
                                       f'no mission: waiting for a path on {self._path_topic}')
             return None
         self.last_output = output
-        if self.outputs is not None:
-            self.outputs.append(output)
         for axis in AXES:
             value = getattr(output.setpoints, SETPOINT_FIELDS[axis])
             self._setpoint_publishers[axis].publish(Float64(data=value))
