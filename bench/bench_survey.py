@@ -116,6 +116,12 @@ def main() -> None:
         print(f'\n{flown_mission.name} with {law.value}: {trajectory.duration:g} s simulated in '
               f'{trajectory.wall_time:.2f} s')
         print(legs_table(report))
+        if law is LosLaw.LOS:  # the comparison: the offset ALOS removes
+            offsets = [abs(leg['cross_track_rms']) for leg in report['legs']
+                       if leg['line'] and leg['cross_track_rms'] is not None]
+            print(f'  plain LOS holds the lines {min(offsets):.2f} .. {max(offsets):.2f} m off '
+                  f'(Delta tan(beta) = {settings.lookahead * math.tan(abs(beta)):.2f} m); '
+                  f'the targets are for ALOS')
         print(check('cross-track RMS after 30 s (worst line, m)', lines['cross_track_rms'],
                     RMS_TARGET))
         print(check('cross-track max after 30 s (worst line, m)', lines['cross_track_max'],

@@ -109,9 +109,13 @@ def test_auv_mpc_launch_flies_a_mission_across_processes(mission_file, tmp_path)
 @pytest.mark.parametrize('arguments, message', [
     (['--mission', 'no_such_mission.yaml'], 'not found'),
     (['--mission', 'lawnmower.yaml', '--depth', '5'], 'no --scenario or held set points'),
+    (['--mission', 'DEEP'], 'depth 150.0 m outside'),
 ])
-def test_auv_mpc_launch_rejects_bad_missions_in_one_line(arguments, message):
-    process = launch(*arguments, timeout=120)
+def test_auv_mpc_launch_rejects_bad_missions_in_one_line(tmp_path, arguments, message):
+    deep = tmp_path / 'deep.csv'
+    deep.write_text('north,east,depth,speed\n0,0,10,1.5\n100,0,150,1.5\n')
+    process = launch(*[str(deep) if item == 'DEEP' else item for item in arguments],
+                     timeout=120)
     assert process.returncode == 2, process.stderr
     errors = [line for line in process.stderr.splitlines() if 'error' in line]
     assert len(errors) == 1 and message in errors[0], process.stderr

@@ -32,7 +32,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.guidance import build_legs
-from auv_mpc_ros.core.guide import guidance_settings
+from auv_mpc_ros.core.guide import guidance_settings, make_guide
 from auv_mpc_ros.core.mission import find_mission_file, load_mission, Mission as SurveyMission
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.scenarios import Scenario
@@ -72,10 +72,15 @@ class Survey:
         :param params: the params file's contents.
         :param plant: the plant flown (its current sets the estimated duration).
         :param duration: run length (s); default the mission's estimated duration.
-        ValueError naming the file and the problem.
+        ValueError naming the file and the problem (a waypoint outside the
+        controllers' set-point ranges too).
         """
         path = find_mission_file(mission_file)
         mission = load_mission(path)
+        try:  # the waypoints within the controllers' ranges, before anything runs
+            make_guide(params).set_path(mission.waypoints)
+        except ValueError as error:
+            raise ValueError(f'{path}: {error}') from None
         settings = guidance_settings(params)
         plant_params = dict(params[PLANT_NODE])
         if plant is not None:
