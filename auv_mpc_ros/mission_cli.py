@@ -37,8 +37,8 @@ from auv_mpc_ros.core.survey import legs_table, run_mission, write_mission
 LAWS = tuple(law.value for law in LosLaw)
 
 
-def add_arguments(source: argparse._ActionsContainer, parser: argparse.ArgumentParser) -> None:
-    """Add ``--mission`` to the run-source group ``source`` and ``--law`` to ``parser``."""
+def add_arguments(source: Any, parser: argparse.ArgumentParser) -> None:
+    """Add ``--mission`` to ``source`` (the group of run sources) and ``--law`` to ``parser``."""
     source.add_argument('--mission', help='mission file (YAML or CSV of waypoints; a name '
                         'from config/missions/ also works, e.g. lawnmower.yaml)')
     parser.add_argument('--law', choices=LAWS, help='with --mission: guidance law, alos '

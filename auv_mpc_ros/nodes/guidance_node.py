@@ -165,7 +165,7 @@ class GuidanceNode(Node):
         self._path_topic = self.create_subscription(
             Path, PATH_TOPIC, self._on_path, PATH_QOS).topic_name
         self.timer = None if self.lockstep else self.create_timer(
-            self.params['control_period'], self._on_timer)
+            self.params['control_period'], self._guarded_step)
         watch_parameters(self, self.params, self._check, self._apply)
         self.get_logger().info(
             f'{self.guide.settings.law.value} guidance every {self.params["control_period"]} s'
@@ -252,9 +252,6 @@ class GuidanceNode(Node):
         except Exception as error:  # noqa: B902 - a callback must never raise
             self.get_logger().error(f'guidance step failed: {error!r}',
                                     throttle_duration_sec=_WARN_PERIOD)
-
-    def _on_timer(self) -> None:
-        self._guarded_step()
 
     def _on_odom(self, message: Odometry) -> None:
         stamp = conversions.nanoseconds(message.header.stamp)
