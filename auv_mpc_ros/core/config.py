@@ -61,6 +61,14 @@ _warned = set()
 #: A token of a node-name key: a name, ``*`` (one token) or ``**`` (any number).
 _TOKEN = re.compile(r'[A-Za-z0-9_]+|\*\*?')
 
+#: libyaml's C parser where PyYAML has it: 10-20x faster than the Python one (start-up).
+_YAML_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+
+
+def read_yaml(stream) -> Any:
+    """Parse a YAML document safely (plain data only); yaml.YAMLError when malformed."""
+    return yaml.load(stream, Loader=_YAML_LOADER)  # noqa: S506 - a safe loader
+
 
 def default_params_file() -> Path:
     """
@@ -107,7 +115,7 @@ def read_params_file(path: os.PathLike) -> List[Section]:
     """
     with open(path) as stream:
         try:
-            document = yaml.safe_load(stream)
+            document = read_yaml(stream)
         except yaml.YAMLError as error:
             raise ValueError(f'{path}: not valid YAML: {error}') from None
     if not isinstance(document, dict) or not document:

@@ -104,6 +104,9 @@ def run_processes(run: Run, context: Context) -> float:
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(mission)
     nodes = {'mission': mission}
+    recorder = run.recorder(context)
+    if recorder is not None:
+        executor.add_node(recorder)
     children: List[subprocess.Popen] = []
     wall_time = 0.0
     with tempfile.TemporaryDirectory(prefix='auv_mpc_launch_') as folder:
@@ -122,4 +125,6 @@ def run_processes(run: Run, context: Context) -> float:
             executor.shutdown()
             for node in nodes.values():
                 node.destroy_node()
+            if recorder is not None:
+                recorder.destroy_node()
     return wall_time

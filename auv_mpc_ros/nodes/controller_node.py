@@ -42,29 +42,29 @@ import functools
 import math
 import sys
 import time
-from typing import Callable, Dict, Mapping, Optional, Tuple
+from typing import Dict, Mapping, Optional, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, AxisController, build_axis_controller, node_name
 from auv_mpc_ros.core.controller import StepResult, StepStatus
-from auv_mpc_ros.core.frames import wrap_angle
+from auv_mpc_ros.core.envelope import ENVELOPE_CHECKS, ENVELOPES
 from auv_mpc_ros.core.scenarios import SETPOINT_STATE_FIELDS
 from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityBounds, \
-    SlewGuard, StampGate, StampRules, Verdict
+    SlewGuard, StampRules
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.conversions import NANOSECONDS
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, run_node, \
     watch_parameters
+from auv_mpc_ros.nodes.setpoint_input import REPORT_PERIOD, SetpointInput
+from auv_mpc_ros.nodes.state_input import StateInput
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType, JumpThreshold, TimeJump
 from rclpy.duration import Duration
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-_WARN_PERIOD = 5.0  # s between repeated warnings; also how long a rejection stays reported
+_WARN_PERIOD = REPORT_PERIOD  # s between repeated warnings
 _GRAPH_PERIOD = 1.0  # steady s between two looks at the publishers of the input topics
 _SETPOINT_TYPE = 'std_msgs/msg/Float64'
 _LEVELS = {StepStatus.UNCONSTRAINED: DiagnosticStatus.OK,
@@ -78,45 +78,6 @@ class Failsafe(enum.Enum):
     STALE = 'stale state'
     ENVELOPE = 'outside the envelope'
     PUBLISHERS = 'more than one state publisher'
-
-
-def _depth_envelope(params: Mapping, state: VehicleState, engaged: bool) -> str:
-    """
-    Say why the vehicle is outside the depth axis' envelope ('' when inside).
-
-    Outside: |pitch| > ``envelope.abort_pitch`` or depth > ``setpoint.max`` +
-    ``envelope.depth_margin``; once ``engaged``, both thresholds are lowered by
-    their hysteresis, so control resumes only well inside.
-    """
-    abort_pitch = params['envelope.abort_pitch']
-    deepest = params['setpoint.max'] + params['envelope.depth_margin']
-    if engaged:
-        abort_pitch -= params['envelope.pitch_hysteresis']
-        deepest -= params['envelope.depth_hysteresis']
-    if abs(state.pitch) > abort_pitch:
-        return f'|pitch| {abs(state.pitch):.4f} rad above {abort_pitch:.4f} rad'
-    if state.down > deepest:
-        return f'depth {state.down:.2f} m below {deepest:.2f} m'
-    return ''
-
-
-def _check_envelope(params: Mapping) -> None:
-    if not params['envelope.abort_pitch'] - params['envelope.pitch_hysteresis'] \
-            > params['limits.pitch_max']:
-        raise ValueError("parameters 'envelope.abort_pitch' - 'envelope.pitch_hysteresis' "
-                         "must exceed 'limits.pitch_max' (the MPC's own pitch limit), got "
-                         f"{params['envelope.abort_pitch']} - "
-                         f"{params['envelope.pitch_hysteresis']} <= {params['limits.pitch_max']}")
-    if not params['envelope.depth_hysteresis'] < params['envelope.depth_margin']:
-        raise ValueError("parameter 'envelope.depth_hysteresis' must be below "
-                         "'envelope.depth_margin' (control must resume below setpoint.max), "
-                         f"got {params['envelope.depth_hysteresis']} >= "
-                         f"{params['envelope.depth_margin']}")
-
-
-#: Envelope protection per axis: reason to be outside (params, state, engaged) -> str.
-ENVELOPES: Dict[str, Callable[[Mapping, VehicleState, bool], str]] = {'depth': _depth_envelope}
-_AXIS_CHECKS: Dict[str, Callable[[Mapping], None]] = {'depth': _check_envelope}
 
 
 def check_controller_params(axis: str, params: Mapping) -> AxisController:
@@ -138,7 +99,7 @@ def check_controller_params(axis: str, params: Mapping) -> AxisController:
               params['failsafe.stale_periods'])
     PlausibilityBounds.from_params(params)
     StampRules.from_params(params)
-    _AXIS_CHECKS.get(axis, lambda params: None)(params)
+    ENVELOPE_CHECKS.get(axis, lambda params: None)(params)
     return controller
 
 
@@ -165,60 +126,34 @@ class ControllerNode(Node):
             raise ParameterError(str(error)) from None
         self.lockstep = self.params['lockstep']
         self.control_period = self.params['control_period']
-        self.setpoint: Optional[float] = None
-        #: Where the set point comes from: 'topic', or 'held' (the output when none came).
-        self.setpoint_source = ''
-        self.state: Optional[VehicleState] = None
         self.last_result: Optional[StepResult] = None
         #: The set point of the last MPC step (``setpoint`` may have changed since).
         self.flown_setpoint: Optional[float] = None
-        #: Counts since the start: bad set points and states ignored, late / duplicate
-        #: states dropped, plant restarts, solver fallbacks, entries into the failsafe.
-        self.rejected_setpoints = 0
-        self.rejected_states = 0
-        self.dropped_states = 0
-        self.restarts = 0
+        #: Counts since the start: solver fallbacks, entries into the failsafe (the set
+        #: point's and the state's are those of :attr:`setpoint_input` and :attr:`inputs`).
         self.fallbacks = 0
         self.failsafe_entries = 0
         #: Why the node commands its failsafe now (None: under MPC control).
         self.failsafe: Optional[Failsafe] = None
         self._envelope = ENVELOPES.get(axis)
         self._output_field = SETPOINT_STATE_FIELDS[self.controller.setpoint_field]
-        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._build_checks(self.params)
-        #: Problems to report, with the steady time they were seen (set points decay).
-        self._setpoint_problem = ('', -math.inf)
-        self._state_problem = ''
+        self._guard = SlewGuard(self.params['limits.input_min'], self.params['limits.input_max'],
+                                self.params['limits.input_rate_max'])
         self._graph_problems: Dict[str, str] = {}
-        self._odom_state: Optional[VehicleState] = None
-        self._odom_stamp = self._actuator_stamp = -1
-        self._arrivals = {qos.ODOM_TOPIC: 0, qos.ACTUATORS_TOPIC: 0}
-        self._actuators = (0.0, 0.0, 0.0)
         self._stepped_stamp = -1
-        self._state_stamp = 0
-        self._first_state_steady: Optional[float] = None
-        self._last_setpoint_sample = ('', None)
-        # The set-point subscriptions come first: when a set point and a state are ready
-        # together the executor delivers them in creation order, set point first.  The
-        # latched one gets a transient-local publisher's history; the volatile one also
-        # matches volatile publishers (`ros2 topic pub`); a sample both deliver counts once.
-        self._setpoint_topic = self.create_subscription(
-            Float64, qos.SETPOINT_TOPICS[axis], functools.partial(self._on_setpoint_sample, 0),
-            qos.SETPOINT_QOS).topic_name
-        self.create_subscription(Float64, qos.SETPOINT_TOPICS[axis],
-                                 functools.partial(self._on_setpoint_sample, 1),
-                                 qos.SETPOINT_VOLATILE_QOS)
-        self.create_subscription(JointState, qos.ACTUATORS_TOPIC,
-                                 self._on_actuators, qos.STATE_QOS)
-        self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom,
-                                 qos.STATE_QOS)
+        #: The set point; its subscriptions come first (see :class:`SetpointInput`).
+        self.setpoint_input = SetpointInput(self, axis, lambda: self.controller,
+                                            self._maybe_step_lockstep)
+        #: The state stream: odom + actuators, checked and in stamp order.
+        self.inputs = StateInput(self, self.params, self._maybe_step_lockstep, self._restart)
         self._command_publisher = self.create_publisher(
             Float64, qos.COMMAND_TOPICS[axis], qos.COMMAND_QOS)
         self._diagnostics_publisher = self.create_publisher(
             DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
         self.timer = None if self.lockstep else self.create_timer(
             self.control_period, self._guarded_step)
-        self.create_timer(_GRAPH_PERIOD, self.check_graph, clock=self._steady)
+        self.create_timer(_GRAPH_PERIOD, self.check_graph,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         # Sim time going back (a restarted simulation): the held state is from the future.
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
@@ -255,7 +190,7 @@ class ControllerNode(Node):
             return self._hold(age)
         if self.setpoint is None and not self._hold_output():
             self._publish_diagnostics(DiagnosticStatus.WARN,
-                                      f'waiting for set point on {self._setpoint_topic}')
+                                      f'waiting for set point on {self.setpoint_input.topic}')
             return None
         result = self.controller.step(self.state, self.setpoint)
         command = self._guard.limit(result.input, self._actuator())
@@ -295,24 +230,36 @@ class ControllerNode(Node):
                                for p in publishers)
                 problems[topic] = f'{len(publishers)} publishers on {name}: {nodes}'
         wrong = sorted({f'{p.node_namespace.rstrip("/")}/{p.node_name} ({p.topic_type})'
-                        for p in self.get_publishers_info_by_topic(self._setpoint_topic)
+                        for p in self.get_publishers_info_by_topic(self.setpoint_input.topic)
                         if p.topic_type != _SETPOINT_TYPE})
         if wrong:
             problems['setpoint'] = (f'set-point publishers of the wrong type on '
-                                    f'{self._setpoint_topic} (not {_SETPOINT_TYPE}): {wrong}')
+                                    f'{self.setpoint_input.topic} (not {_SETPOINT_TYPE}): '
+                                    f'{wrong}')
         for key, problem in problems.items():
             if self._graph_problems.get(key) != problem:
                 log = self.get_logger().warn if key == 'setpoint' else self.get_logger().error
                 log(problem)
         self._graph_problems = problems
 
+    @property
+    def setpoint(self) -> Optional[float]:
+        """Return the set point in force, or None before the first one."""
+        return self.setpoint_input.value
+
+    @property
+    def rejected_setpoints(self) -> int:
+        """Return how many set points were rejected since the start."""
+        return self.setpoint_input.rejected
+
+    @property
+    def state(self) -> Optional[VehicleState]:
+        """Return the newest valid state, or None before the first one."""
+        return self.inputs.state
+
     def _state_age(self) -> float:
         # In lockstep the step runs on the state's arrival: the state is of this instant.
-        if self.lockstep:
-            return 0.0
-        now = self.get_clock().now().nanoseconds
-        oldest = min(self._state_stamp, self._actuator_stamp, *self._arrivals.values())
-        return max(0.0, (now - oldest) / NANOSECONDS)
+        return 0.0 if self.lockstep else self.inputs.age()
 
     def _actuator(self) -> float:
         return getattr(self.state, self.controller.command_field)
@@ -370,38 +317,29 @@ class ControllerNode(Node):
 
     def _hold_output(self) -> bool:
         """After ``failsafe.setpoint_wait`` with a state and no set point, hold the output."""
-        if self._first_state_steady is None or time.monotonic() - self._first_state_steady \
-                < self.params['failsafe.setpoint_wait']:
+        first, wait = self.inputs.first_state_steady, self.params['failsafe.setpoint_wait']
+        if first is None or time.monotonic() - first < wait:
             return False
-        low, high = self.controller.setpoint_range
-        output = getattr(self.state, self._output_field)
-        self.setpoint = min(max(float(wrap_angle(output)) if self.controller.controller.wrap_output
-                                else output, low), high)
-        self.setpoint_source = 'held'
-        self.get_logger().warn(
-            f'no set point on {self._setpoint_topic} within '
-            f'{self.params["failsafe.setpoint_wait"]} s: holding the current '
-            f'{self.controller.setpoint_field} {self.setpoint:.4g}')
+        self.setpoint_input.hold(getattr(self.state, self._output_field),
+                                 f'no set point on {self.setpoint_input.topic} within {wait} s')
         return True
 
     def _problems(self):
-        problem, seen = self._setpoint_problem
-        recent = [problem] if problem and time.monotonic() - seen < _WARN_PERIOD else []
         graph = [self._graph_problems['setpoint']] if 'setpoint' in self._graph_problems else []
-        return recent + [p for p in (self._state_problem,) if p] + graph
+        return [p for p in (self.setpoint_input.problem(), self.inputs.problem) if p] + graph
 
     def _publish_diagnostics(self, level: bytes, message: str,
                              result: Optional[StepResult] = None, age: float = math.nan) -> None:
         values: Dict[str, str] = {
             'axis': self.axis,
             'setpoint': f'{self.setpoint}',
-            'setpoint_source': self.setpoint_source,
+            'setpoint_source': self.setpoint_input.source,
             'output': f'{getattr(self.state, self._output_field, math.nan)}',
             'state_age_s': f'{age:.3f}',
-            'rejected_setpoints': str(self.rejected_setpoints),
-            'rejected_states': str(self.rejected_states),
-            'dropped_states': str(self.dropped_states),
-            'restarts': str(self.restarts),
+            'rejected_setpoints': str(self.setpoint_input.rejected),
+            'rejected_states': str(self.inputs.rejected),
+            'dropped_states': str(self.inputs.dropped),
+            'restarts': str(self.inputs.restarts),
             'fallbacks': str(self.fallbacks),
             'mode': 'control' if self.failsafe is None else 'failsafe',
             'failsafe_entries': str(self.failsafe_entries),
@@ -417,7 +355,7 @@ class ControllerNode(Node):
             values=[KeyValue(key=key, value=value) for key, value in values.items()])
         array = DiagnosticArray(status=[status])
         # In lockstep the stamp names the instant (the state's stamp) the status belongs to.
-        array.header.stamp = conversions.time_message(self._state_stamp) if self.lockstep \
+        array.header.stamp = conversions.time_message(self.inputs.stamp) if self.lockstep \
             else self.get_clock().now().to_msg()
         self._diagnostics_publisher.publish(array)
 
@@ -429,164 +367,22 @@ class ControllerNode(Node):
                                     throttle_duration_sec=_WARN_PERIOD)
             self._publish_diagnostics(DiagnosticStatus.ERROR, f'control step failed: {error}')
 
-    def _on_setpoint_sample(self, subscription: int, message: Float64) -> None:
-        # A transient-local publisher reaches both subscriptions: the value just taken from
-        # the other one, arriving again, is that sample (and skipping it changes nothing).
-        value, previous = message.data.hex(), self._last_setpoint_sample
-        self._last_setpoint_sample = (value, subscription)
-        if previous[0] == value and previous[1] != subscription:
-            self._last_setpoint_sample = ('', None)
-            return
-        self._on_setpoint(message)
-
-    def _on_setpoint(self, message: Float64) -> None:
-        value = message.data
-        low, high = self.controller.setpoint_range
-        if not (math.isfinite(value) and low <= value <= high):
-            self.rejected_setpoints += 1
-            self._report_setpoint(f'rejected set point {value} on {self._setpoint_topic} '
-                                  f'(accepted: finite, in [{low}, {high}])', '; previous kept')
-            return
-        self._setpoint_problem = ('', -math.inf)
-        if self.controller.controller.wrap_output:
-            wrapped = float(wrap_angle(value))
-            if abs(value) > 2.0 * math.pi:
-                self._report_setpoint(f'heading set point {value} rad is more than 2 pi '
-                                      f'(degrees typed as radians?): wrapped to {wrapped:.4f} rad',
-                                      '')
-            value = wrapped
-        self.setpoint, self.setpoint_source = value, 'topic'
-        self._maybe_step_lockstep()
-
-    def _report_setpoint(self, problem: str, suffix: str) -> None:
-        self._setpoint_problem = (problem, time.monotonic())
-        self.get_logger().warn(problem + suffix, throttle_duration_sec=_WARN_PERIOD)
-
-    def _on_actuators(self, message: JointState) -> None:
-        stamp = conversions.nanoseconds(message.header.stamp)
-        if self.lockstep and stamp == self._gates[qos.ACTUATORS_TOPIC].newest:
-            return  # a repeat of the instant the plant is waiting on
-        try:
-            values = conversions.actuator_values(message)
-            rudder, stern_plane, thrust = values
-            self._check_plausible(VehicleState(rudder=rudder, stern_plane=stern_plane,
-                                               thrust=thrust))
-        except ValueError as error:
-            self._reject_state(qos.ACTUATORS_TOPIC, error)
-            return
-        if self._admit(qos.ACTUATORS_TOPIC, stamp) is None:
-            return
-        self._actuators = values
-        self._actuator_stamp = stamp
-        self._update_state()
-
-    def _on_odom(self, message: Odometry) -> None:
-        stamp = conversions.nanoseconds(message.header.stamp)
-        if self.lockstep and stamp == self._gates[qos.ODOM_TOPIC].newest:
-            return  # a repeat of the instant the plant is waiting on
-        try:
-            conversions.check_frames(message)
-            state = conversions.odometry_to_state(message)
-            self._check_plausible(state)
-        except ValueError as error:
-            self._reject_state(qos.ODOM_TOPIC, error)
-            return
-        verdict = self._admit(qos.ODOM_TOPIC, stamp)
-        if verdict is None:
-            return
-        if verdict is Verdict.RESTART:
-            self._restart(f'state time went back from {self._state_stamp / NANOSECONDS:.3f} s '
-                          f'to {stamp / NANOSECONDS:.3f} s and stayed there')
-        self._odom_state = state
-        self._odom_stamp = stamp
-        self._update_state()
-
-    def _check_plausible(self, state: VehicleState) -> None:
-        violation = self._plausibility.violation(state)
-        if violation:
-            raise ValueError(f'implausible state: {violation}')
-
-    def _admit(self, topic: str, stamp: int) -> Optional[Verdict]:
-        """Pass ``stamp`` through the topic's gate; None (counted, reported) if dropped."""
-        now = self.get_clock().now().nanoseconds
-        verdict = self._gates[topic].admit(stamp, now, time.monotonic())
-        if verdict.accepted:
-            self._arrivals[topic] = now
-            return verdict
-        if verdict is Verdict.FUTURE:
-            self._reject_state(topic, ValueError(
-                f'stamp {stamp / NANOSECONDS:.3f} s is {(stamp - now) / NANOSECONDS:.3f} s '
-                'ahead of the clock'))
-        elif not self.lockstep or verdict is not Verdict.DUPLICATE:
-            self.dropped_states += 1
-            self.get_logger().warn(
-                f'dropped {topic} message ({self.dropped_states} so far): stamp '
-                f'{stamp / NANOSECONDS:.3f} s is {verdict.value}',
-                throttle_duration_sec=_WARN_PERIOD)
-        return None
-
-    def _update_state(self) -> None:
-        if self._odom_state is None or self._actuator_stamp < 0:
-            return  # a state needs both halves
-        if self.lockstep and self._odom_stamp != self._actuator_stamp:
-            return  # wait for the other half of the instant
-        rudder, stern_plane, thrust = self._actuators
-        self._state_problem = ''
-        self.state = replace(self._odom_state, rudder=rudder, stern_plane=stern_plane,
-                             thrust=thrust)
-        if self._first_state_steady is None:
-            self._first_state_steady = time.monotonic()
-        self._state_stamp = self._odom_stamp
-        self._maybe_step_lockstep()
-
     def _restart(self, why: str) -> None:
         # A restarted plant: start over, bumplessly from the actuator of the new state.
-        self.restarts += 1
         self.controller.reset()
         self._guard.reset()
         self._stepped_stamp = -1
-        self.get_logger().warn(f'{why}: plant restarted, controller reset')
 
     def _on_time_jump(self, jump: TimeJump) -> None:
-        back = -jump.delta.nanoseconds / NANOSECONDS
-        gates = self._gates.values()
-        if not all(gate.reset_allowed(time.monotonic()) for gate in gates):
-            self.get_logger().warn(f'clock went back by {back:.3f} s: reset rate-limited '
-                                   f'(one per {self._rules.reset_interval} s)')
-            return
-        for gate in gates:
-            gate.restarted(None, time.monotonic())
-        self._restart(f'clock went back by {back:.3f} s')
-        self.state = self._odom_state = None
-        self._odom_stamp = self._actuator_stamp = -1
-        self._state_stamp = 0
-        self.get_logger().warn('waiting for a new state')
+        if self.inputs.clock_jumped_back(-jump.delta.nanoseconds / NANOSECONDS):
+            self.get_logger().warn('waiting for a new state')
 
     def _maybe_step_lockstep(self) -> None:
+        stamp = self.inputs.stamp
         if (self.lockstep and self.state is not None and self.setpoint is not None
-                and self._state_stamp > self._stepped_stamp):
-            self._stepped_stamp = self._state_stamp
+                and stamp > self._stepped_stamp):
+            self._stepped_stamp = stamp
             self._guarded_step()
-
-    def _reject_state(self, topic: str, error: ValueError) -> None:
-        self.rejected_states += 1
-        self._state_problem = f'ignored {topic} message ({self.rejected_states} so far): {error}'
-        self.get_logger().warn(self._state_problem + '; previous state kept',
-                               throttle_duration_sec=_WARN_PERIOD)
-
-    def _build_checks(self, params: Mapping) -> None:
-        self._plausibility = PlausibilityBounds.from_params(params)
-        # Lockstep stamps are sim time on a wall-clock node: no future check there.
-        self._rules = StampRules.from_params(params, stamps_on_receiver_clock=not self.lockstep)
-        gates = getattr(self, '_gates', None)
-        self._gates = {topic: StampGate(self._rules) for topic in (qos.ODOM_TOPIC,
-                                                                   qos.ACTUATORS_TOPIC)}
-        for topic, gate in (gates or {}).items():
-            self._gates[topic].newest = gate.newest
-        last = getattr(getattr(self, '_guard', None), 'last', None)
-        self._guard = SlewGuard(params['limits.input_min'], params['limits.input_max'],
-                                params['limits.input_rate_max'])
-        self._guard.reset(last)
 
     def _check_change(self, params: Mapping) -> None:
         check_controller_params(self.axis, params)
@@ -612,11 +408,14 @@ class ControllerNode(Node):
         return SetParametersResult(successful=True)
 
     def _rebuild(self, params: Dict) -> None:
-        previous = self.controller.controller.previous_input
+        previous, last = self.controller.controller.previous_input, self._guard.last
         controller = build_axis_controller(self.axis, params)
         controller.reset(previous)
         self.controller = controller
-        self._build_checks(params)
+        self.inputs.configure(params)
+        self._guard = SlewGuard(params['limits.input_min'], params['limits.input_max'],
+                                params['limits.input_rate_max'])
+        self._guard.reset(last)
         self.get_logger().info('parameters changed: controller rebuilt (bumpless)')
 
 
