@@ -74,6 +74,16 @@ def write_csv(trajectory: Trajectory, path: os.PathLike) -> Path:
     return path
 
 
+def _figure(size: Tuple[float, float]):
+    """Return a matplotlib Figure of ``size`` (inches) on an Agg canvas."""
+    # Imported here: matplotlib is a third of the start-up of a run that draws nothing.
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    figure = Figure(figsize=size, layout='constrained')
+    FigureCanvasAgg(figure)
+    return figure
+
+
 def _displayed_output(trajectory: Trajectory, axis: str) -> np.ndarray:
     output = trajectory.output(axis)
     if AXIS_SPECS[axis].wrap_output:
@@ -92,13 +102,9 @@ def plot_axis(trajectory: Trajectory, axis: str, path: os.PathLike,
     """
     if axis not in _FIGURE_TEXT:
         raise ValueError(f'unknown axis {axis!r}; expected one of {AXES}')
-    # Imported here: matplotlib is a third of the start-up of a run that draws nothing.
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
     title, output_label, command_label = _FIGURE_TEXT[axis]
     with_pitch = limits is not None and limits.state_field is not None
-    figure = Figure(figsize=(7.0, 6.5 if with_pitch else 5.0), layout='constrained')
-    FigureCanvasAgg(figure)
+    figure = _figure((7.0, 6.5 if with_pitch else 5.0))
     panels = figure.subplots(3 if with_pitch else 2, 1, sharex=True)
     time = trajectory.time
     top = panels[0]
@@ -157,8 +163,7 @@ def plot_track(trajectory: Trajectory, waypoints: Sequence[Tuple[float, float]],
     :param waypoints: (north, east) of each waypoint flown, in order (m).
     :param current: the current (north, east) in m/s, drawn as an arrow when non-zero.
     """
-    figure = Figure(figsize=(7.0, 7.0), layout='constrained')
-    FigureCanvasAgg(figure)
+    figure = _figure((7.0, 7.0))
     axes = figure.subplots()
     north, east = np.array(waypoints, dtype=float).T
     axes.plot(east, north, 'r--', linewidth=1.0, label='path')
@@ -194,8 +199,7 @@ def plot_depth_profile(trajectory: Trajectory, path: os.PathLike,
 
     Top: depth and its set point (m, down); bottom: pitch (deg) with the limit if given (rad).
     """
-    figure = Figure(figsize=(7.0, 5.5), layout='constrained')
-    FigureCanvasAgg(figure)
+    figure = _figure((7.0, 5.5))
     top, bottom = figure.subplots(2, 1, sharex=True)
     travelled = np.concatenate([[0.0], np.cumsum(np.hypot(
         np.diff(trajectory.field('north')), np.diff(trajectory.field('east'))))])
