@@ -127,6 +127,8 @@ class ControllerNode(Node):
         self.lockstep = self.params['lockstep']
         self.control_period = self.params['control_period']
         self.last_result: Optional[StepResult] = None
+        #: The set point of the last MPC step (``setpoint`` may have changed since).
+        self.flown_setpoint: Optional[float] = None
         #: Counts since the start: solver fallbacks, entries into the failsafe (the set
         #: point's and the state's are those of :attr:`setpoint_input` and :attr:`inputs`).
         self.fallbacks = 0
@@ -198,7 +200,7 @@ class ControllerNode(Node):
             self.controller.reset(command)
             result = replace(result, input=command, status=StepStatus.FALLBACK,
                              message=f'command {result.input:.6g} rate-limited to {command:.6g}')
-        self.last_result = result
+        self.last_result, self.flown_setpoint = result, self.setpoint
         self._command_publisher.publish(Float64(data=command))
         if result.status is StepStatus.FALLBACK:
             self.fallbacks += 1
