@@ -77,11 +77,15 @@ def throughput(runs: int, scratch: Path) -> None:
     """Part 1: ``runs`` perturbed survey runs on 2 workers, start-up included."""
     print(f'throughput: {runs} perturbed 300 s survey runs, 2 workers (load {_load()})')
     seconds, table = _timed_campaign(_discrete_only(runs), 2, scratch / 'throughput')
-    failed = sum(row['status'] != 'ok' for row in table.rows.values())
-    print(f'  {len(table.rows)} runs ({failed} failed) in {seconds:.1f} s = '
-          f'{len(table.rows) / seconds:.2f} runs/s; target <= {THROUGHPUT_TARGET:.0f} s for '
+    rows = list(table.rows.values())
+    failed = sum(row['status'] != 'ok' for row in rows)
+    cpu = sum(row.get('cpu_time') or 0.0 for row in rows)
+    print(f'  {len(rows)} runs ({failed} failed) in {seconds:.1f} s = '
+          f'{len(rows) / seconds:.2f} runs/s; target <= {THROUGHPUT_TARGET:.0f} s for '
           f'1000: {"met" if seconds * 1000 / runs <= THROUGHPUT_TARGET else "NOT met"} '
           f'(load after {_load()})')
+    print(f'  CPU time of the runs: {cpu:.1f} s ({cpu / len(rows):.3f} s per run): on 2 idle '
+          f'cores the runs alone would take {cpu / 2:.1f} s')
 
 
 def speedup(runs: int, scratch: Path) -> None:

@@ -73,6 +73,8 @@
     continuous:
       laguerre_pole: 1.0         # 1/s, continuous Laguerre pole p (design report)
       prediction_time: 10.0      # s, Tp (= 50 x 0.2 s)
+      input_constraint_samples: 5  # mpc.form continuous: input/rate limits on the first
+                                 # 5 samples of the plan (state limits: all of Tp)
     classical:                   # controller.kind classical (core/classical.py): speed PI
       bandwidth: 0.5             # rad/s, closed-loop natural frequency (pole placement)
       damping: 1.0
@@ -121,6 +123,7 @@
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
+      input_constraint_samples: 5
     classical:                   # controller.kind classical: heading PID on the Nomoto model
       bandwidth: 0.5             # rad/s, closed-loop natural frequency (pole placement)
       damping: 1.0
@@ -170,6 +173,7 @@
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
+      input_constraint_samples: 5
     classical:                   # controller.kind classical: depth PI -> pitch PID cascade
       bandwidth: 1.2             # rad/s, pitch loop (must exceed the 0.84 rad/s restoring
                                  # frequency of remus100's pitch)

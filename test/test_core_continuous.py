@@ -22,7 +22,7 @@ from auv_mpc_ros.core.continuous import ContinuousController
 from auv_mpc_ros.core.controller import InputLimits, MpcSettings, StateLimit, StepStatus
 from auv_mpc_ros.core.design import design_continuous
 from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
-from auv_mpc_ros.core.models import LinearModel
+from auv_mpc_ros.core.models import LinearModel, speed_model
 from auv_mpc_ros.core.simulation import run_scenario
 import numpy as np
 import pytest
@@ -46,7 +46,8 @@ def test_sampled_prediction_of_an_integrator_is_the_analytic_one():
     pole, period = 0.7, 0.2
     controller = ContinuousController(
         INTEGRATOR, MpcSettings(sample_time=period, laguerre_terms=1, prediction_horizon=1),
-        InputLimits(-1.0, 1.0, 0.5), pole=pole, prediction_time=4.0)
+        InputLimits(-1.0, 1.0, 0.5), pole=pole, prediction_time=4.0,
+        input_constraint_samples=20)
     rates, free, forced = controller._sampled_prediction()
     assert rates.shape == (20, 1) and free.shape == (20, 1, 2) and forced.shape == (20, 1, 1)
     tau = period * np.arange(1, 21)
@@ -112,3 +113,27 @@ def test_mpc_form_selects_the_law_and_bad_values_are_named():
     missing = {k: v for k, v in params.items() if k != 'continuous.laguerre_pole'}
     with pytest.raises(ValueError, match='continuous.laguerre_pole'):
         build_axis_controller('depth', missing)
+
+
+@pytest.mark.parametrize('samples, arrived', [(5, True), (50, False)])
+def test_input_limits_on_the_near_future_keep_a_thrust_step_down_moving(samples, arrived):
+    # Speed 1.54 -> 1.0 m/s near the thrust floor: with the input limits on every sample
+    # of Tp the best plan starts with u'(0) ~ 0, and replanned each period it stalls.
+    model = speed_model().select(['u'])
+    a, b = -model.A[0, 0], model.B[0, 0]
+    speed, thrust = 1.54, a * 1.54 / b  # in trim
+    # As on remus100: the lowest thrust 4.25 N below the trim, the new trim above it.
+    limits = InputLimits(thrust - 4.25, thrust + 6.75, 2.0)
+    controller = ContinuousController(
+        model, MpcSettings(sample_time=0.2, laguerre_terms=5, input_rate_weight=0.01),
+        limits, pole=1.0, prediction_time=10.0, input_constraint_samples=samples)
+    controller.reset(thrust)
+    for _ in range(50):  # 10 s
+        thrust = controller.step([speed], 1.0).input
+        assert limits.lower <= thrust <= limits.upper
+        trim_speed = thrust * b / a  # exact step of u' = -a u + b thrust over 0.2 s
+        speed = trim_speed + (speed - trim_speed) * math.exp(-a * 0.2)
+    if arrived:
+        assert abs(speed - 1.0) < 0.05
+    else:
+        assert speed > 1.4

@@ -68,7 +68,8 @@ def schema(spec: CampaignSpec) -> pa.Schema:
     fields += [pa.field(f'{axis}.fin_reversals', pa.float64()) for axis in ('steering', 'depth')]
     fields += [pa.field('depth.max_depth', pa.float64())]
     fields += [pa.field(f'trace.{name}', pa.list_(pa.float64())) for name in TRACE_FIELDS]
-    fields += [pa.field('wall_time', pa.float64()), pa.field('worker', pa.string())]
+    fields += [pa.field('wall_time', pa.float64()), pa.field('cpu_time', pa.float64()),
+               pa.field('worker', pa.string())]
     return pa.schema(fields, metadata={_FINGERPRINT_KEY: spec.fingerprint.encode()})
 
 

@@ -55,7 +55,7 @@ METRICS = ('step_size', 'rise_time', 'settling_time', 'overshoot', 'overshoot_pe
            'state_peak')
 
 #: Columns that depend on the machine, not on the run (left out of equality checks).
-TIMING_COLUMNS = ('wall_time', 'worker')
+TIMING_COLUMNS = ('wall_time', 'cpu_time', 'worker')
 
 
 @dataclass(frozen=True)
@@ -155,8 +155,8 @@ def empty_row(inputs: RunInputs) -> Dict[str, Any]:
 
 
 def fly(context: CampaignContext, inputs: RunInputs) -> Dict[str, Any]:
-    """Fly one run and return its row (inputs, metrics, traces, status, error, wall time)."""
-    start = time.perf_counter()
+    """Fly one run and return its row (inputs, metrics, traces, status, error, timing)."""
+    start, cpu_start = time.perf_counter(), time.process_time()
     row = empty_row(inputs)
     try:
         autopilot = autopilot_for(context, inputs.contender, inputs.plant)
@@ -172,6 +172,7 @@ def fly(context: CampaignContext, inputs: RunInputs) -> Dict[str, Any]:
     except Exception as error:  # noqa: B902 - one bad run must never lose the campaign
         row.update(status=STATUS_ERROR, error=f'{type(error).__name__}: {error}')
     row['wall_time'] = time.perf_counter() - start
+    row['cpu_time'] = time.process_time() - cpu_start
     row['worker'] = f'{os.uname().nodename}:{os.getpid()}'
     return row
 

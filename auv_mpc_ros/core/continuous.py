@@ -24,11 +24,19 @@ law keeps u'(0) = -K_mpc x, implemented as in Wang (2009, ch. 7):
 
 * x_m'(t_k) is estimated by the backward difference (x_m(t_k) - x_m(t_k - Ts)) / Ts;
 * the input moves by u(t_k) = u(t_k - Ts) + Ts u'(t_k) and is held over [t_k, t_k + Ts);
-* constraints are imposed on the sampled future trajectory tau_i = i Ts,
-  i = 0 .. Np - 1 with Np = Tp / Ts: input rate Ts |u'(tau_i)| <= rate, input
-  u(t_k - Ts) + Ts sum_{j <= i} u'(tau_j) within its limits, and each state
-  limit on x_m(t_k + tau_{i+1}) predicted exactly by the block exponential of
+* constraints are imposed on the sampled future trajectory tau_i = i Ts:
+  input rate Ts |u'(tau_i)| <= rate and input u(t_k - Ts) + Ts sum_{j <= i}
+  u'(tau_j) within its limits on the first ``input_constraint_samples``
+  samples, each state limit on x_m(t_k + tau_{i+1}) for i = 0 .. Np - 1,
+  Np = Tp / Ts, predicted exactly by the block exponential of
   [x; Laguerre state; int x_m'].
+
+Why only the first input samples: with N Laguerre functions of one pole, the
+best plan that keeps the input within its limits over all of Tp often starts
+with u'(0) ~ 0 and acts later; replanned every Ts it never acts (a thrust
+step-down then stalls).  Constraining the near future only, as Wang advises
+for this law, keeps the first move; the saturation of the applied input
+still enforces the limits exactly.
 
 Everything else (the QP, its whitening by Omega = U^T U, soft state limits,
 fallbacks, memory and bumpless reset) is :class:`~auv_mpc_ros.core.controller.Controller`'s.
@@ -56,7 +64,8 @@ class ContinuousController(Controller):
 
     def __init__(self, model: LinearModel, settings: MpcSettings, limits: InputLimits,
                  state_limits: Sequence[StateLimit] = (), wrap_output: bool = False,
-                 pole: float = 1.0, prediction_time: float = 10.0):
+                 pole: float = 1.0, prediction_time: float = 10.0,
+                 input_constraint_samples: int = 5):
         """
         Design the controller.
 
@@ -67,10 +76,16 @@ class ContinuousController(Controller):
         :param wrap_output: treat the output as an angle.
         :param pole: continuous Laguerre pole p (1/s), > 0.
         :param prediction_time: Tp (s), at least one sample time.
+        :param input_constraint_samples: samples tau_0 .. tau_{n-1} on which the input and
+            rate limits are imposed (the state limits hold over all of Tp).
         """
         if not (math.isfinite(prediction_time) and prediction_time >= settings.sample_time):
             raise ValueError(f'prediction time must be >= the sample time '
                              f'{settings.sample_time} s, got {prediction_time}')
+        if not (isinstance(input_constraint_samples, int) and input_constraint_samples >= 1):
+            raise ValueError(f'input_constraint_samples must be a whole number >= 1, got '
+                             f'{input_constraint_samples!r}')
+        self.input_constraint_samples = input_constraint_samples
         self.pole = float(pole)
         self.prediction_time = float(prediction_time)
         super().__init__(model, settings, limits, state_limits, wrap_output)
@@ -104,7 +119,7 @@ class ContinuousController(Controller):
             power = transition @ power
             free[i] = power[n + terms:, :n]
             forced[i] = power[n + terms:, n:n + terms]
-        return rates, free, forced
+        return rates[:self.input_constraint_samples], free, forced
 
     def augmented_state(self, state: np.ndarray, setpoint: float) -> np.ndarray:
         """Form [x_m'(k); y(k) - r], x_m' by the backward difference over one period."""
@@ -122,13 +137,16 @@ def continuous_from_params(params: Mapping[str, Any], model: LinearModel, settin
     ``continuous.laguerre_pole`` (1/s) and ``continuous.prediction_time`` (s) shape
     the plan; Ts, N and the weights are ``settings``'.  ValueError names the parameters.
     """
-    missing = [name for name in ('continuous.laguerre_pole', 'continuous.prediction_time')
-               if name not in params]
+    names = ('continuous.laguerre_pole', 'continuous.prediction_time',
+             'continuous.input_constraint_samples')
+    missing = [name for name in names if name not in params]
     if missing:
         raise ValueError(f'missing parameter(s): {", ".join(missing)}')
     try:
         return ContinuousController(model, settings, limits, state_limits, wrap_output,
                                     pole=params['continuous.laguerre_pole'],
-                                    prediction_time=params['continuous.prediction_time'])
+                                    prediction_time=params['continuous.prediction_time'],
+                                    input_constraint_samples=params[
+                                        'continuous.input_constraint_samples'])
     except (ValueError, TypeError) as error:
         raise ValueError(f'continuous.* parameters: {error}') from None

@@ -198,7 +198,9 @@ class Controller:
         Return the plan's future at the samples m = 1 .. Np as (rates, free, forced).
 
         Delta u(k+i) = rates[i] @ eta for i = 0 .. Np-1 (rates[0] is the move
-        applied now) and x_m(k+m) = x_m(k) + free[m-1] @ x + forced[m-1] @ eta.
+        applied now) and x_m(k+m) = x_m(k) + free[m-1] @ x + forced[m-1] @ eta;
+        the input and rate limits hold on the samples of ``rates``, the state
+        limits on those of ``free`` (a subclass may constrain fewer inputs).
         """
         design, n_m = self.design, self.model.n_states
         prediction = discrete_prediction(design.A, design.B, design.A_laguerre, design.L0,
@@ -230,13 +232,13 @@ class Controller:
             for sign, bound in ((1.0, limit.upper), (-1.0, -limit.lower)):
                 if not math.isfinite(bound):
                     continue
-                row_context = np.zeros((Np, context))
+                row_context = np.zeros((free.shape[0], context))
                 row_context[:, :n] = -sign * free[:, s, :]
                 row_context[:, n + s] = -sign
                 rows.append(sign * forced[:, s, :])
-                rhs.append(np.full(Np, bound))
+                rhs.append(np.full(free.shape[0], bound))
                 contexts.append(row_context)
-                slack_of_row.append(np.full(Np, slack))
+                slack_of_row.append(np.full(free.shape[0], slack))
         self._G = np.vstack(rows)
         self._h0 = np.concatenate(rhs)
         self._H = np.vstack(contexts)

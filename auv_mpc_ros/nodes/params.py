@@ -148,6 +148,8 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                  "(the state's unit)", 0.0, 1e3),
     'estimator.disturbance_std': _ro(float, 'estimator input-disturbance std per sample '
                                      '(input unit)', 0.0, 1e3),
+    'continuous.input_constraint_samples': _ro(int, 'continuous MPC: samples of the plan '
+                                               'with input and rate limits', 1, 1000),
     'controller.kind': _ro(str, 'control law: mpc (Laguerre MPC) or classical (PID autopilot, '
                            'classical.*)'),
     'mpc.form': _ro(str, 'MPC form: discrete (Laguerre DMPC) or continuous (eq. 14-15 of '
