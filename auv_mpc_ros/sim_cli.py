@@ -21,20 +21,24 @@ writes ``trajectory.csv``, ``speed.png``, ``steering.png``, ``depth.png`` and
 """
 
 import argparse
-import json
 from pathlib import Path
 import sys
 from typing import Optional, Sequence, TextIO
 
+from auv_mpc_ros import mission_cli
+from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, run_report, trajectory_metrics
 from auv_mpc_ros.core.plant_base import PlantDivergedError
 from auv_mpc_ros.core.plants import PLANTS
 from auv_mpc_ros.core.plotting import plot_trajectory, write_csv
+from auv_mpc_ros.core.run_files import check_writable, write_json
 from auv_mpc_ros.core.scenarios import (
     custom_scenario, load_scenario, load_scenario_table, scenario_from_dict, SETPOINT_NAMES)
-from auv_mpc_ros.core.simulation import run_scenario
+from auv_mpc_ros.core.setpoint_range import check_setpoints
+from auv_mpc_ros.core.simulation import control_steps, run_scenario
 from auv_mpc_ros.core.vehicle import Setpoints
+from auv_mpc_ros.entry_points import INTERRUPTED
 
 PROGRAM = 'auv_mpc_sim'
 BAR_WIDTH = 40
@@ -70,6 +74,7 @@ def _parser() -> argparse.ArgumentParser:
                         help='custom set-point schedule, CSV or YAML rows of time (s), speed '
                              '(m/s), heading (rad), depth (m)')
     source.add_argument('--list', action='store_true', help='list the scenarios and exit')
+    mission_cli.add_arguments(source, parser)
     parser.add_argument('--plant', help=f'plant model, one of {sorted(PLANTS)} (default: '
                         'plant_simulator.plant of the params file)')
     parser.add_argument('--out', type=Path, help='output directory (default: '
@@ -82,6 +87,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--scenarios-file', help='scenario file (default: '
                         'config/scenarios.yaml beside the params file)')
     parser.add_argument('--no-plots', action='store_true', help='skip the PNG figures')
+    parser.add_argument('--bag', type=Path, help='also write the run as a rosbag2 MCAP bag '
+                        'in this new folder (needs rclpy)')
     parser.add_argument('--progress', choices=('auto', 'always', 'never'), default='auto',
                         help='progress bar on stderr (auto: only on a terminal)')
     return parser
@@ -102,12 +109,14 @@ def _run(args: argparse.Namespace) -> int:
     if args.list:
         print(_list_scenarios(args.scenarios_file))
         return 0
-    if args.scenario is None and args.schedule is None:
-        raise ValueError('give --scenario NAME, --schedule FILE or --list')
+    if args.scenario is None and args.schedule is None and args.mission is None:
+        raise ValueError('give --scenario NAME, --schedule FILE, --mission FILE or --list')
     params = load_params(args.params_file)
     plant_name = args.plant or params['plant_simulator'].get('plant', 'remus100')
     if plant_name not in PLANTS:
         raise ValueError(f'unknown plant {plant_name!r}; valid choices: {sorted(PLANTS)}')
+    if args.mission is not None:
+        return mission_cli.run(args, params, plant_name, ProgressBar)
     if args.schedule is not None:
         plant_params = params['plant_simulator']
         initial = Setpoints(**{name: float(plant_params.get(f'initial.{name}', 0.0))
@@ -115,6 +124,14 @@ def _run(args: argparse.Namespace) -> int:
         scenario = custom_scenario(args.schedule, initial, args.duration)
     else:
         scenario = load_scenario(args.scenario, plant_name, args.scenarios_file)
+    check_setpoints({name: scenario.schedule.axis(name).values for name in SETPOINT_NAMES},
+                    params, str(args.schedule or f'scenario {scenario.name}'))
+    control_steps(args.duration or scenario.duration,
+                  params[node_name(AXES[0])]['control_period'])  # before any file is made
+    if args.bag is not None and args.bag.exists() and any(args.bag.iterdir()):
+        raise ValueError(f'--bag {args.bag}: already exists; give a new folder')
+    out = check_writable(args.out if args.out is not None
+                         else Path('runs') / f'{scenario.name}_{plant_name}')
     show_progress = {'auto': sys.stderr.isatty(), 'always': True, 'never': False}[args.progress]
     progress = ProgressBar(sys.stderr, f'{scenario.name} on {plant_name}') \
         if show_progress else None
@@ -122,13 +139,14 @@ def _run(args: argparse.Namespace) -> int:
                               seed=args.seed, progress=progress)
     limits = params_limits(params)
     metrics = trajectory_metrics(trajectory, limits)
-    out = args.out if args.out is not None else Path('runs') / f'{scenario.name}_{plant_name}'
-    out.mkdir(parents=True, exist_ok=True)
     write_csv(trajectory, out / 'trajectory.csv')
     if not args.no_plots:
         plot_trajectory(trajectory, out, limits)
-    with open(out / 'metrics.json', 'w') as stream:
-        json.dump(run_report(trajectory, metrics), stream, indent=2)
+    write_json(out / 'metrics.json', run_report(trajectory, metrics))
+    if args.bag is not None:
+        from auv_mpc_ros.bag import write_trajectory_bag  # ROS only when asked for
+        messages = write_trajectory_bag(trajectory, args.bag)
+        print(f'wrote {messages} messages to the bag {args.bag}/')
     print(f'{scenario.name} on {plant_name}: {trajectory.duration:g} s simulated in '
           f'{trajectory.wall_time:.3f} s ({trajectory.real_time_factor:.0f}x real time); '
           f'wrote {out}/')
@@ -141,9 +159,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return _run(args)
-    except (OSError, ValueError, KeyError) as error:
-        print(f'{PROGRAM}: error: {error}', file=sys.stderr)
+    except (OSError, ValueError) as error:
+        print(f'{PROGRAM}: error: ' + ' '.join(str(error).split()), file=sys.stderr)
         return 2
+    except MemoryError:
+        print(f'{PROGRAM}: error: out of memory; give a shorter --duration', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return INTERRUPTED
     except PlantDivergedError as error:
         print(f'{PROGRAM}: error: the closed loop diverged: {error}', file=sys.stderr)
         return 1

@@ -18,16 +18,18 @@ Autopilot quality on remus100 and its variants (issue 8): one table.
 The survey and the 100 m dive on remus100, hydrodynamic_scale 0.8 and 1.2, the
 "other REMUS-100" (vehicle remus100-nomunk) and that vehicle in a 0.3 m/s current
 at 90 deg to the track.  Columns: depth settling (2 %, s), depth overshoot (m),
-max |pitch| (deg), stern-plane and rudder reversals (sign changes of Delta u
-swinging back more than 1 % of the fin range), QP fallbacks (depth), heading excursion while
-holding (deg), speed overshoot (%).  Run: python3 bench/bench_quality.py
+max |pitch| (deg), stern-plane reversals in the dive's pitch-over / around its
+level-off and over the whole run, rudder reversals (turning points of a command
+that swing back more than 1 % of the fin range), QP fallbacks (depth), heading
+excursion while holding (deg), speed overshoot (%).
+Run: python3 bench/bench_quality.py
 """
 
 import math
 
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.metrics import params_limits, REVERSAL_DEAD_BAND, reversals, \
-    trajectory_metrics
+from auv_mpc_ros.core.metrics import manoeuvre_reversals, params_limits, REVERSAL_DEAD_BAND, \
+    reversals, trajectory_metrics
 from auv_mpc_ros.core.simulation import run_scenario
 import numpy as np
 
@@ -72,6 +74,9 @@ def row(scenario, plant_params):
         '-' if depth.settling_time is None else f'{depth.settling_time:.1f}',
         f'{depth.overshoot:.2f}' if depth.overshoot is not None else '-',
         f'{math.degrees(np.abs(trajectory.field("pitch")).max()):.2f}',
+        '{}/{}'.format(*manoeuvre_reversals(
+            trajectory.time, trajectory.command('depth'), trajectory.setpoint('depth'),
+            trajectory.output('depth'), band)),
         str(reversals(trajectory.command('depth'), band)),
         str(reversals(trajectory.command('steering'), band)),
         str(int(np.count_nonzero(trajectory.status[:, 2] == 2))),
@@ -82,7 +87,7 @@ def row(scenario, plant_params):
 
 def main():
     """Print the quality table."""
-    header = ['scenario', 'variant', 'settle s', 'over m', 'max|pitch|', 'rev sp',
+    header = ['scenario', 'variant', 'settle s', 'over m', 'max|pitch|', 'rev dive/lvl', 'rev sp',
               'rev rud', 'fallback', 'hdg exc', 'speed os%']
     rows = [header] + [[scenario, name] + row(scenario, plant)
                        for scenario in SCENARIOS for name, plant in VARIANTS.items()]

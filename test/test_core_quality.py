@@ -19,8 +19,8 @@ import math
 
 from auv_mpc_ros.core.autopilot import controller_from_params, match_plant, node_name
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.metrics import hold_excursion, params_limits, reversals, \
-    trajectory_metrics
+from auv_mpc_ros.core.metrics import hold_excursion, manoeuvre_reversals, params_limits, \
+    reversals, trajectory_metrics
 from auv_mpc_ros.core.simulation import run_scenario
 import numpy as np
 import pytest
@@ -49,15 +49,9 @@ def _flown(scenario, plant_items, duration):
 
 def dive_and_level_off_reversals(trajectory):
     """Stern-plane reversals in the pitch-over and around the level-off of a depth step."""
-    time, command = trajectory.time, trajectory.command('depth')
-    error = np.abs(trajectory.setpoint('depth') - trajectory.output('depth'))
-    step = abs(trajectory.setpoint('depth')[-1] - trajectory.output('depth')[0])
-    near = np.flatnonzero(error < max(2.0, 0.1 * step))
-    level_off = time[near[0]] if near.size else time[-1]
-    dive = command[time < min(30.0, level_off)]
-    return (reversals(dive, FIN_DEAD_BAND),
-            reversals(command[(time >= level_off - 5.0) & (time < level_off + 40.0)],
-                      FIN_DEAD_BAND))
+    return manoeuvre_reversals(trajectory.time, trajectory.command('depth'),
+                               trajectory.setpoint('depth'), trajectory.output('depth'),
+                               FIN_DEAD_BAND)
 
 
 @pytest.mark.parametrize('variant', VARIANTS)
@@ -94,6 +88,15 @@ def test_reversals_count_sign_changes_of_the_moves_above_the_dead_band():
     assert reversals([0.0, 1.0, 1.05, 2.0], 0.1) == 0  # a small move is no reversal
     assert reversals([0.0, 1.0, 0.95, 2.0], 0.1) == 0
     assert reversals([0.0, 0.0, 0.0], 0.1) == 0
+
+
+def test_manoeuvre_reversals_count_the_start_and_the_arrival_of_a_step():
+    time = np.arange(0.0, 100.0, 1.0)
+    output = np.minimum(time, 50.0)  # a 50-unit step reached at t = 50
+    command = np.zeros_like(time)
+    command[[2, 4]] = 1.0  # two pulses at the start: 3 reversals
+    command[52] = -1.0  # one pulse at the arrival: 2 reversals
+    assert manoeuvre_reversals(time, command, np.full_like(time, 50.0), output, 0.1) == (3, 2)
 
 
 def test_hold_excursion_starts_once_the_output_is_on_target():

@@ -33,6 +33,7 @@ from auv_mpc_ros.core import controller as core_controller
 from auv_mpc_ros.core.config import default_params_file
 from auv_mpc_ros.core.controller import StepStatus
 from auv_mpc_ros.core.plant_base import PlantDivergedError
+from auv_mpc_ros.core.state_integrity import PlausibilityBounds
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
 from auv_mpc_ros.core.vehicle_file import load_vehicle
 from auv_mpc_ros.nodes import conversions, qos
@@ -74,14 +75,16 @@ class Probe(TopicProbe):
         node.create_subscription(Log, '/rosout', self.logs.append, _RECORD_QOS)
 
     def set_clock(self, node, nanoseconds: int) -> None:
-        self.clock.publish(Clock(clock=conversions.time_message(nanoseconds)))
-        assert self.ros.spin(lambda: node.get_clock().now().nanoseconds == nanoseconds)
+        # Published until it arrives: a first /clock can go out before discovery is done.
+        message = Clock(clock=conversions.time_message(nanoseconds))
+        assert self.ros.spin(lambda: self.clock.publish(message)
+                             or node.get_clock().now().nanoseconds == nanoseconds)
 
     def feed(self, node, state: VehicleState, nanoseconds: int) -> None:
         """Set the clock and deliver a state stamped then to ``node``."""
         self.set_clock(node, nanoseconds)
         self.publish_state(state, nanoseconds)
-        assert self.ros.spin(lambda: node._state_stamp == nanoseconds)
+        assert self.ros.spin(lambda: node.inputs.stamp == nanoseconds)
 
     def step(self, node, axis: str):
         """Step ``node`` once; return (result, the command published, its status)."""
@@ -119,42 +122,60 @@ def reference_command(node, state: VehicleState, previous_input: float) -> float
     return reference.step(state, node.setpoint).input
 
 
-def test_stale_state_commands_the_failsafe_then_resumes_bumplessly(ros):
+def test_stale_state_holds_then_moves_to_the_failsafe_then_resumes_bumplessly(ros):
     probe = Probe(ros)
     node = controller(ros, 'depth')
     rate = node.params['limits.input_rate_max']
     failsafe = node.params['failsafe.command']
     assert failsafe < 0.0  # rise: a negative stern plane pitches the nose up
+    assert node.params['failsafe.hold_periods'] == 3.0
+    assert node.params['failsafe.stale_periods'] == 10.0
     probe.setpoints['depth'].publish(Float64(data=10.0))
     assert ros.spin(lambda: node.setpoint == 10.0)
-    state = VehicleState(u=1.54, down=5.0, stern_plane=0.05)
+    state = VehicleState(u=1.54, down=5.0, stern_plane=0.2)
     probe.feed(node, state, 10 * NS)
     result, command, status = probe.step(node, 'depth')
     assert result.status is not StepStatus.FALLBACK and command == result.input
     assert status.level == DiagnosticStatus.OK and values(status)['mode'] == 'control'
-    # No new state: still under control up to 3 periods, the failsafe beyond.
+    # No new state: still under control up to 3 periods (a scheduling stall) ...
     probe.set_clock(node, 10 * NS + 3 * NS // 5)
-    assert probe.step(node, 'depth')[2].level == DiagnosticStatus.OK
-    probe.set_clock(node, 10 * NS + 4 * NS // 5)
-    result, command, status = probe.step(node, 'depth')
-    assert command == failsafe and result.status is StepStatus.FALLBACK
-    assert status.level == DiagnosticStatus.ERROR and values(status)['mode'] == 'failsafe'
-    assert 'no valid state for 0.80 s' in status.message
+    _, controlled, status = probe.step(node, 'depth')
+    assert status.level == DiagnosticStatus.OK
+    # ... then the last command is held (WARN) up to 10 periods ...
+    for t in (10 * NS + 4 * NS // 5, 12 * NS):
+        probe.set_clock(node, t)
+        result, command, status = probe.step(node, 'depth')
+        assert command == controlled and result.status is StepStatus.FALLBACK
+        assert status.level == DiagnosticStatus.WARN and values(status)['mode'] == 'control'
+        assert 'holding the last command' in status.message
+    assert probe.logged(node, Log.WARN, 'holding the last command: no valid state for 0.80 s')
+    # ... and beyond, the failsafe (ERROR), reached at the rate limit.
+    moves = [controlled]
+    for k in range(1, 6):
+        probe.set_clock(node, 12 * NS + k * NS // 5)
+        result, command, status = probe.step(node, 'depth')
+        assert result.status is StepStatus.FALLBACK
+        assert status.level == DiagnosticStatus.ERROR and values(status)['mode'] == 'failsafe'
+        assert abs(command - moves[-1]) <= rate + 1e-12
+        moves.append(command)
+    assert moves[-1] == failsafe and moves[1] != failsafe  # 0.2 -> -0.1 takes 3 moves
+    assert 'no valid state for 2.20 s' in probe.statuses[-1].message or any(
+        'no valid state for 2.20 s' in s.message for s in probe.statuses)
     assert node.failsafe is Failsafe.STALE and node.failsafe_entries == 1
     assert probe.logged(node, Log.ERROR, 'failsafe (stale state)')
     # Invalid states do not count as state: the failsafe holds.
-    bad = conversions.state_to_odometry(state, conversions.time_message(11 * NS))
+    bad = conversions.state_to_odometry(state, conversions.time_message(13 * NS))
     bad.twist.twist.linear.x = math.inf
     probe.odom.publish(bad)
-    assert ros.spin(lambda: node.rejected_states == 1)
-    probe.set_clock(node, 11 * NS)
+    assert ros.spin(lambda: node.inputs.rejected == 1)
+    probe.set_clock(node, 13 * NS)
     _, command, status = probe.step(node, 'depth')
     assert command == failsafe and status.level == DiagnosticStatus.ERROR
     assert values(status)['rejected_states'] == '1'
     assert probe.logged(node, Log.WARN, 'ignored odom message')
     # A valid state again: MPC control from the failsafe command, memory reset.
     back = VehicleState(u=1.4, down=5.5, pitch=0.05, stern_plane=-0.08)
-    probe.feed(node, back, 12 * NS)
+    probe.feed(node, back, 14 * NS)
     result, command, status = probe.step(node, 'depth')
     assert node.failsafe is None and values(status)['mode'] == 'control'
     assert status.level == DiagnosticStatus.OK
@@ -176,14 +197,19 @@ def test_the_5_hz_timer_flies_into_the_failsafe_when_the_states_stop(ros):
         ros.spin(lambda: False, timeout=0.05)
     assert node.failsafe is None and len(probe.commands['depth']) >= 5
     count = len(probe.commands['depth'])
-    assert ros.spin(lambda: node.failsafe is Failsafe.STALE, timeout=5.0)
-    assert ros.spin(lambda: len(probe.commands['depth']) >= count + 6, timeout=5.0)
-    tail = [message.data for message in probe.commands['depth'][count:]]
-    # At most 3 periods of MPC commands after the last state, then only the failsafe.
-    first = tail.index(node.params['failsafe.command'])
-    assert first <= 4 and set(tail[first:]) == {node.params['failsafe.command']}
+    assert ros.spin(lambda: node.failsafe is Failsafe.STALE, timeout=10.0)
+    failsafe = node.params['failsafe.command']
+    assert ros.spin(lambda: probe.commands['depth'][-1].data == failsafe, timeout=10.0)
+    assert len(probe.commands['depth']) > count
     name = node.get_fully_qualified_name()
-    assert [s.level for s in probe.statuses if s.name == name][-1] == DiagnosticStatus.ERROR
+    assert ros.spin(lambda: [s.level for s in probe.statuses if s.name == name][-1]
+                    == DiagnosticStatus.ERROR)
+    # The last command was held (WARN) before the failsafe (ERROR).
+    held = [values(s)['command'] for s in probe.statuses
+            if s.name == name and 'holding the last command' in s.message]
+    assert held and len(set(held)) == 1
+    assert all(s.level == DiagnosticStatus.WARN for s in probe.statuses
+               if s.name == name and 'holding' in s.message)
 
 
 def test_bad_states_are_counted_and_reported_warn_until_a_good_one(ros):
@@ -199,7 +225,7 @@ def test_bad_states_are_counted_and_reported_warn_until_a_good_one(ros):
     joints = conversions.actuators_message(good, stamp)
     joints.position[0] = math.nan
     probe.actuators.publish(joints)
-    assert ros.spin(lambda: node.rejected_states == 2)
+    assert ros.spin(lambda: node.inputs.rejected == 2)
     probe.set_clock(node, NS + NS // 5)
     result, command, status = probe.step(node, 'steering')
     assert command == result.input and math.isfinite(command)  # from the last good state
@@ -256,7 +282,7 @@ def test_envelope_protection_latches_with_hysteresis(ros, field, outside, hyster
         state = VehicleState(**{'u': 1.54, 'down': 100.0, 'stern_plane': failsafe,
                                 field: value})
         probe.feed(node, state, k * NS)
-        assert ros.spin(lambda: steering._state_stamp == k * NS)
+        assert ros.spin(lambda: steering.inputs.stamp == k * NS)
         trace.append(probe.step(node, 'depth'))
         # The envelope is the depth axis' business: steering flies on.
         _, _, steering_status = probe.step(steering, 'steering')
@@ -286,7 +312,8 @@ def test_time_going_back_resets_the_controller_and_the_timer_goes_on(ros):
     # The plant restarts: /clock and the state stamps go back to 0, the thrust to 1 N.
     count = len(probe.commands['speed'])
     probe.set_clock(node, 0)
-    assert probe.logged(node, Log.WARN, 'clock went back by 3.000 s: controller reset')
+    assert probe.logged(node, Log.WARN, 'clock went back by 3.000 s: plant restarted, '
+                        'controller reset')
     assert node.state is None and node.step() is None  # no state from the old run is used
     for k in range(0, 6):
         probe.feed(node, VehicleState(u=1.0, thrust=1.0), k * NS // 5)
@@ -450,7 +477,8 @@ def test_the_plant_process_takes_its_speed_model_from_the_params_file(tmp_path):
 
 
 _numbers = st.floats(allow_nan=True, allow_infinity=True) | st.sampled_from(
-    [0.0, -0.0, 1e-300, -1e-300, 1e300, -1e300, 1e308, math.pi, 2.0 * math.pi])
+    [0.0, -0.0, 1e-300, -1e-300, 1e300, -1e300, 1e308, math.pi, 2.0 * math.pi, 1e6, 1000.0,
+     -50.0, 0.3, 1.5])
 
 
 @pytest.mark.parametrize('axis, examples', [('depth', 100), ('steering', 30), ('speed', 30)])
@@ -461,22 +489,30 @@ def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, exam
                           context=context)
     node.timer.cancel()
     low, high = node.params['limits.input_min'], node.params['limits.input_max']
+    rate = node.params['limits.input_rate_max']
+    bounds = PlausibilityBounds.from_params(node.params)
+    published = []
 
     @settings(max_examples=examples, deadline=None, derandomize=True)
     @example(setpoint=math.nan, pose=[0.0] * 6 + [1.0], twist=[math.inf] * 6,
              actuators=[0.0] * 3, unit=False)
+    @example(setpoint=1.5, pose=[0.0, 0.0, -10.0, 0.0, 0.0, 0.0, 1.0],
+             twist=[1.5] + [0.0] * 5, actuators=[0.0, 0.0, 4.0], unit=True)
+    @example(setpoint=1.5, pose=[5.0, 1.0, -12.0, 0.0, 0.1, 0.3, 1.0],
+             twist=[1.2, 0.1, 0.0, 0.0, 0.02, 0.0], actuators=[0.2, -0.2, 8.0], unit=True)
     @given(setpoint=_numbers, pose=st.lists(_numbers, min_size=7, max_size=7),
            twist=st.lists(_numbers, min_size=6, max_size=6),
            actuators=st.lists(_numbers, min_size=3, max_size=3), unit=st.booleans())
     def check(setpoint, pose, twist, actuators, unit):
-        node._on_setpoint(Float64(data=setpoint))
+        node.setpoint_input.on_message(Float64(data=setpoint))
         stamp = conversions.time_message(node.get_clock().now().nanoseconds)
         joints = JointState(name=['rudder', 'stern_plane', 'propeller'],
                             position=actuators[:2] + [0.0], effort=[0.0, 0.0, actuators[2]])
         joints.header.stamp = stamp
-        node._on_actuators(joints)
+        node.inputs._on_actuators(joints)
         odom = Odometry()
         odom.header.stamp = stamp
+        odom.header.frame_id, odom.child_frame_id = conversions.ODOM_FRAME, conversions.BASE_FRAME
         p, q = odom.pose.pose.position, odom.pose.pose.orientation
         p.x, p.y, p.z, q.x, q.y, q.z, q.w = pose
         if unit and all(math.isfinite(v) for v in pose[3:]) and 0.0 < math.hypot(*pose[3:]):
@@ -485,19 +521,30 @@ def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, exam
                 q.x, q.y, q.z, q.w = (v / norm for v in pose[3:])
         v, w = odom.twist.twist.linear, odom.twist.twist.angular
         v.x, v.y, v.z, w.x, w.y, w.z = twist
-        node._on_odom(odom)
+        try:
+            valid = not bounds.violation(conversions.odometry_to_state(odom))
+        except ValueError:
+            valid = False
+        node.inputs._on_odom(odom)
+        # An implausible (or non-finite) state is rejected: never the state flown.
+        assert valid or node.inputs.stamp != conversions.nanoseconds(stamp)
         result = node.step()
         if result is not None:
             assert math.isfinite(result.input) and low <= result.input <= high
+            if published:  # every command within the rate limit of the one before
+                assert abs(result.input - published[-1]) <= rate + 1e-12
+            published.append(result.input)
         if node.setpoint is not None:
             assert math.isfinite(node.setpoint)
             assert node.controller.setpoint_range[0] <= node.setpoint \
                 <= node.controller.setpoint_range[1]
-        assert node.state is None or node.state.is_finite()
+        assert node.state is None or (node.state.is_finite()
+                                      and not bounds.violation(node.state))
 
     try:
         check()
-        assert context.ok() and node.rejected_setpoints > 0 and node.rejected_states > 0
+        assert context.ok() and node.rejected_setpoints > 0 and node.inputs.rejected > 0
+        assert published  # some states were plausible and flown
     finally:
         node.destroy_node()
         rclpy.shutdown(context=context)

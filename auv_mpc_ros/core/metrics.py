@@ -163,6 +163,33 @@ def reversals(command: np.ndarray, dead_band: float) -> int:
     return count
 
 
+def manoeuvre_reversals(time: np.ndarray, command: np.ndarray, setpoint: np.ndarray,
+                        output: np.ndarray, dead_band: float) -> Tuple[int, int]:
+    """
+    Reversals of ``command`` in the two manoeuvres of a step: its start and its arrival.
+
+    The start (a dive's pitch-over) runs from the first sample for 30 s, or until
+    the arrival if sooner; the arrival (the level-off) from 5 s before the output
+    first comes within 10 % of the step (2 output units at least) to 40 s after.
+
+    :param time: sample times (s); the step is at time[0].
+    :param command: the fin command (rad) per sample.
+    :param setpoint: set point per sample (its last value is the target).
+    :param output: controlled output per sample.
+    :param dead_band: swing below which a turning point is no reversal (input units).
+    :return: (reversals at the start, reversals at the arrival).
+    """
+    time, command = np.asarray(time, dtype=float), np.asarray(command, dtype=float)
+    output = np.asarray(output, dtype=float)
+    error = np.abs(np.asarray(setpoint, dtype=float) - output)
+    step = abs(float(setpoint[-1]) - float(output[0]))
+    near = np.flatnonzero(error < max(2.0, 0.1 * step))
+    arrival = time[near[0]] if near.size else time[-1]
+    start = command[time < min(time[0] + 30.0, arrival)]
+    end = command[(time >= arrival - 5.0) & (time < arrival + 40.0)]
+    return reversals(start, dead_band), reversals(end, dead_band)
+
+
 def hold_excursion(setpoint: np.ndarray, error: np.ndarray, band: float) -> float:
     """
     Largest |error| once the output is within the band, per constant set-point segment.

@@ -23,10 +23,13 @@ drop the latched sample).
 """
 
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, SETPOINT_FIELDS
+from auv_mpc_ros.core.config import DEFAULT_NAMESPACE
+from rclpy.exceptions import InvalidNamespaceException
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+from rclpy.validate_namespace import validate_namespace
 
-#: Default namespace of every node.
-NAMESPACE = 'auv'
+#: Default namespace of every node (relative form).
+NAMESPACE = DEFAULT_NAMESPACE.strip('/')
 ODOM_TOPIC = 'odom'
 ACTUATORS_TOPIC = 'actuators'
 CLOCK_TOPIC = '/clock'
@@ -39,6 +42,21 @@ SETPOINT_TOPICS = {axis: f'setpoint/{SETPOINT_FIELDS[axis]}' for axis in AXES}
 COMMAND_TOPICS = {axis: f'cmd/{COMMAND_FIELDS[axis]}' for axis in AXES}
 
 
+def checked_namespace(namespace: str) -> str:
+    """
+    Return ``namespace`` in absolute form, or raise ValueError saying why it is not one.
+
+    A relative namespace (``auv``) is taken from the root, as rclpy does.
+    """
+    absolute = '/' + namespace.lstrip('/') if namespace else namespace
+    try:
+        validate_namespace(absolute)
+    except InvalidNamespaceException as error:
+        reason = str(error).splitlines()[0].split(':', 1)[-1].strip().rstrip(':')
+        raise ValueError(f'invalid namespace {namespace!r}: {reason}') from None
+    return absolute
+
+
 def reliable(depth: int, durability=DurabilityPolicy.VOLATILE) -> QoSProfile:
     """Return a RELIABLE, KEEP_LAST ``depth`` profile with ``durability``."""
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
@@ -49,6 +67,9 @@ def reliable(depth: int, durability=DurabilityPolicy.VOLATILE) -> QoSProfile:
 STATE_QOS = reliable(10)
 #: Set points: latched (a late subscriber still gets the last one).
 SETPOINT_QOS = reliable(1, DurabilityPolicy.TRANSIENT_LOCAL)
+#: The controllers' second set-point subscription: matches volatile publishers too
+#: (``ros2 topic pub`` defaults to volatile, which a transient-local subscription refuses).
+SETPOINT_VOLATILE_QOS = reliable(1)
 #: Actuator commands: reliable, only the newest matters.
 COMMAND_QOS = reliable(1)
 #: /clock: reliable publisher, compatible with rclpy's best-effort TimeSource subscription.
