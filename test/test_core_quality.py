@@ -95,8 +95,8 @@ def test_manoeuvre_reversals_count_the_start_and_the_arrival_of_a_step():
     output = np.minimum(time, 50.0)  # a 50-unit step reached at t = 50
     command = np.zeros_like(time)
     command[[2, 4]] = 1.0  # two pulses at the start: 3 reversals
-    command[52] = -1.0  # one pulse at the arrival: 2 reversals
-    assert manoeuvre_reversals(time, command, np.full_like(time, 50.0), output, 0.1) == (3, 2)
+    command[52] = -1.0  # one pulse at the arrival: down and back, 1 reversal
+    assert manoeuvre_reversals(time, command, np.full_like(time, 50.0), output, 0.1) == (3, 1)
 
 
 def test_hold_excursion_starts_once_the_output_is_on_target():
