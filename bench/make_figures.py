@@ -44,7 +44,10 @@ row (`unit y [u]`); times in s; step metrics (`rise`, `settle 2%`, `overshoot`,
 reached (`settle 2%` `-` on a step: still outside the 2 % band at the end of the run).
 `effort` is the total variation sum |u[k] - u[k-1]| of the command; `violations u/du/x`
 count control instants beyond the input limits, the input-rate limit and the pitch limit
-(20 deg, depth axis); `peak |x|` is the largest |pitch| (rad)."""
+(20 deg, depth axis); `peak |x|` is the largest |pitch| (rad); `reversals` counts the turning
+points of the command that swing back by more than 1 % of the input range (0.27 deg of fin);
+`hold exc` is the largest |error| once the output has reached its set point in each segment
+of constant set point (e.g. a heading swing after a turn or in a current)."""
 
 
 def main():

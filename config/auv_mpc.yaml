@@ -55,8 +55,10 @@
       damping: 4.99              # kg/s, tangent of the quadratic drag at 1.54 m/s
       thrust_deduction: 0.1
       actuator_time_constant: 0.0  # s, thrust lag in the MPC model (0.0: none); the
-                                 # launcher and auv_mpc_sim set mass, damping, the lag and a
-                                 # drag coefficient (drag C u|u|) from the vehicle file
+                                 # launcher and auv_mpc_sim set mass, damping, the lag and the
+                                 # drag coefficient from the vehicle file
+      drag_coefficient: 0.0      # N/(m/s)^2, surge drag C u|u|: the damping is then its tangent
+                                 # 2 C u at each schedule speed (0.0: model.damping throughout)
       schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: designs by surge speed
                                  # (with a drag coefficient: the drag tangent 2 C u there)
     estimator:                   # steady-state Kalman filter of the measured state, with an
@@ -79,6 +81,7 @@
       output_weight: 1.0         # Q = w C^T C on the augmented state
       input_rate_weight: 0.01    # R_L on the Laguerre coefficients (sum of Delta u^2)
       error_max: 0.1             # m/s: set-point governor, the speed error the MPC acts on
+                                 # (0.0: none; the linear plant is flown without)
                                  # (a speed step is flown as a ramp: the thrust does not
                                  # hit 0 N, where a shaft-speed lag recovers slowly)
     continuous:
@@ -112,6 +115,8 @@
     model:
       source: remus100           # paper (eq. 6 matrices, for the linear plant) | remus100
                                  # (its linearisation at 1.54 m/s, for the remus100 plant)
+      vehicle: remus100          # vehicle file linearised for the remus100 model (the launcher
+                                 # and auv_mpc_sim set plant_simulator.vehicle)
       actuator_time_constant: 0.1  # s, rudder servo lag in the MPC model (0.0: none)
       schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
     estimator:                   # steady-state Kalman filter of the measured state, with an
@@ -172,6 +177,7 @@
   ros__parameters:
     model:
       source: remus100           # paper (eq. 8 matrices) | remus100, as for steering
+      vehicle: remus100          # vehicle file linearised for the remus100 model, as steering
       actuator_time_constant: 0.1  # s, stern-plane servo lag in the MPC model (0.0: none)
       schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
     estimator:                   # steady-state Kalman filter of the measured state, with an

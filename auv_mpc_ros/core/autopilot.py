@@ -67,14 +67,14 @@ def _remus100_models(speed: float, vehicle: str) -> Dict[str, LinearModel]:
 
 def _speed_model(params: Mapping, speed: float) -> LinearModel:
     """
-    Surge model at ``speed``: with ``model.drag_coefficient`` C (drag C u|u|), R = 2 C u.
+    Surge model at ``speed``: with ``model.drag_coefficient`` C > 0 (drag C u|u|), R = 2 C u.
 
     The drag tangent at the flown speed: a fixed tangent (``model.damping``, at
     1.54 m/s) makes the model 1.5x too damped at 1 m/s on a draggy hull, which
     costs overshoot on a speed step.
     """
-    drag = params.get('model.drag_coefficient')
-    damping = params['model.damping'] if drag is None else 2.0 * drag * speed
+    drag = params.get('model.drag_coefficient', 0.0)
+    damping = 2.0 * drag * speed if drag > 0.0 else params['model.damping']
     # Position is unobservable from u (zero gain): the controller uses the [u] part.
     return speed_model(params['model.mass'], damping,
                        params['model.thrust_deduction']).select(['u'])
@@ -127,10 +127,10 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
         for axis in AXES:
             bare = matched[node_name(axis)]
             bare['estimator.enabled'] = False
-            bare['mpc.error_max'] = math.inf  # no set-point governor, no ride-quality cost
             bare['limits.attitude_first_sample'] = 1
+            bare['mpc.error_max'] = 0.0  # no set-point governor
             for name in [name for name in bare if name.startswith(INCREMENT_WEIGHT)]:
-                del bare[name]
+                bare[name] = 0.0  # no ride-quality cost
     else:
         matched[node_name('speed')].update(_speed_model_of(plant_vehicle(
             matched['plant_simulator']), limits.thrust_time_constant))
@@ -179,7 +179,7 @@ def _fin_schedulable(params: Mapping) -> bool:
 
 AXIS_SPECS = {
     'speed': AxisSpec(_speed_model, lambda params: (), False,
-                      lambda params: 'model.drag_coefficient' in params),
+                      lambda params: params.get('model.drag_coefficient', 0.0) > 0.0),
     'steering': AxisSpec(_fin_model('steering'), lambda params: (), True, _fin_schedulable),
     'depth': AxisSpec(_fin_model('depth'), _depth_limits, False, _fin_schedulable),
 }
@@ -277,7 +277,7 @@ def controller_from_params(axis: str, params: Mapping,
     limit_names = {'lower': 'limits.input_min', 'upper': 'limits.input_max',
                    'rate': 'limits.input_rate_max'}
     _require(params, list(settings_names.values()) + list(limit_names.values()))
-    optional = {'error_max': params.get('mpc.error_max', math.inf),
+    optional = {'error_max': params.get('mpc.error_max', 0.0) or math.inf,  # 0.0: none
                 'increment_weights': tuple(
                     (name[len(INCREMENT_WEIGHT):], weight) for name, weight in sorted(
                         params.items()) if name.startswith(INCREMENT_WEIGHT))}

@@ -468,7 +468,7 @@ class Controller:
 
 def _state_weight(model: LinearModel, settings: MpcSettings) -> Optional[np.ndarray]:
     """Return Q on [Delta x_m; y - r]: the output error plus the increment weights (or None)."""
-    if not settings.increment_weights:
+    if not any(weight for _, weight in settings.increment_weights):
         return None
     n = model.n_states
     Q = np.zeros((n + 1, n + 1))

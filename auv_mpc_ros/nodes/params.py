@@ -205,8 +205,8 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                  '0 = no current state', 0.0, 10.0),
     'limits.attitude_first_sample': _ro(int, 'depth: first prediction sample of the pitch '
                                         'limit', 1, 1000),
-    'mpc.error_max': _ro(float, 'set-point governor: largest output error the MPC acts on',
-                         1e-6, 1e9),
+    'mpc.error_max': _ro(float, 'set-point governor: largest output error the MPC acts on '
+                         '(0 = none)', 0.0, 1e9),
     'model.drag_coefficient': _ro(float, 'speed: quadratic surge drag C (N/(m/s)^2); the '
                                   'model damping is then 2 C u at each scheduled speed',
                                   0.0, 1e4),
