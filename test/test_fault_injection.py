@@ -241,7 +241,8 @@ def test_bad_states_are_counted_and_reported_warn_until_a_good_one(ros):
 def test_solver_failure_falls_back_counts_and_warns(ros, monkeypatch):
     probe = Probe(ros)
     node = controller(ros, 'depth')
-    probe.setpoints['depth'].publish(Float64(data=60.0))  # far: the rate limit is active
+    probe.setpoints['depth'].publish(Float64(data=60.0))  # far, and nosing down at the pitch
+    # limit (below): the pitch limit is active, so every step solves the QP
     assert ros.spin(lambda: node.setpoint == 60.0)
 
     def broken(*args, **kwargs):
@@ -251,7 +252,8 @@ def test_solver_failure_falls_back_counts_and_warns(ros, monkeypatch):
     limits = (node.params['limits.input_min'], node.params['limits.input_max'])
     previous = 0.0
     for k in range(1, 4):
-        probe.feed(node, VehicleState(u=1.54, down=1.0, stern_plane=previous), k * NS // 5)
+        probe.feed(node, VehicleState(u=1.54, down=1.0, pitch=-0.34, q=-0.05,
+                                      stern_plane=previous), k * NS // 5)
         result, command, status = probe.step(node, 'depth')
         assert result.status is StepStatus.FALLBACK and command == result.input
         assert limits[0] <= command <= limits[1]

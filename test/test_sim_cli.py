@@ -98,8 +98,10 @@ def test_process_exit_code_on_a_bad_scenario():
 def test_a_diverging_loop_is_reported(tmp_path, capsys):
     params = tmp_path / 'params.yaml'
     text = (PACKAGE_ROOT / 'config' / 'auv_mpc.yaml').read_text()
-    # Without the pitch limit the depth MPC noses the vehicle past 89 deg in the 100 m dive.
-    params.write_text(text.replace('pitch_max: 0.349', 'pitch_max: 3.0'))
+    # Without the pitch limit and the set-point governor the depth MPC noses the vehicle
+    # past 89 deg in the 100 m dive.
+    params.write_text(text.replace('pitch_max: 0.349', 'pitch_max: 3.0')
+                      .replace('error_max: 4.0', 'error_max: 0.0'))
     assert main(['--scenario', 'paper-depth', '--plant', 'remus100', '--params-file',
                  str(params), '--out', str(tmp_path / 'x')]) == 1
     err = capsys.readouterr().err
