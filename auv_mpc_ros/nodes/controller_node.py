@@ -176,7 +176,8 @@ class ControllerNode(Node):
         state or no set point yet.
         """
         if self.state is None:
-            self._publish_diagnostics(DiagnosticStatus.WARN, 'waiting for state')
+            self._publish_diagnostics(DiagnosticStatus.WARN,
+                                      '; '.join(['waiting for state'] + self._problems()))
             return None
         age = self._state_age()
         grade = freshness(age, self.control_period, self.params['failsafe.hold_periods'],
@@ -189,8 +190,8 @@ class ControllerNode(Node):
         if grade is Freshness.HOLD:
             return self._hold(age)
         if self.setpoint is None and not self._hold_output():
-            self._publish_diagnostics(DiagnosticStatus.WARN,
-                                      f'waiting for set point on {self.setpoint_input.topic}')
+            self._publish_diagnostics(DiagnosticStatus.WARN, '; '.join(
+                [f'waiting for set point on {self.setpoint_input.topic}'] + self._problems()))
             return None
         result = self.controller.step(self.state, self.setpoint)
         command = self._guard.limit(result.input, self._actuator())
