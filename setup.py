@@ -32,6 +32,7 @@ EXECUTABLES = {
     'auv_mpc_setpoint': 'auv_mpc_ros.setpoint_cli:main',
     'auv_mpc_sim': 'auv_mpc_ros.sim_cli:main',
     'auv_mpc_design': 'auv_mpc_ros.design_cli:main',
+    'auv_mpc_identify': 'auv_mpc_ros.identify_cli:main',
 }
 
 # The interpreter that installs the package runs its executables (as for console scripts),

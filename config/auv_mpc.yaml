@@ -60,6 +60,7 @@
       disturbance_std: 0.3       # N per sample: the thrust needed changes fast in a dive
       measurement_std:           # sensor noise of each model state
         u: 0.01                    # m/s
+        thrust: 0.05               # N (thrust feedback; a state when actuator_time_constant > 0)
     mpc:
       laguerre_pole: 0.5         # discrete Laguerre pole a, 0 <= a < 1
       laguerre_terms: 5          # N (Table II control horizon)
@@ -86,9 +87,11 @@
   ros__parameters:
     model:
       source: remus100           # paper (eq. 6 matrices, for the linear plant) | remus100
-                                 # (its linearisation at 1.54 m/s, for the remus100 plant)
+                                 # (its linearisation at 1.54 m/s, for the remus100 plant) |
+                                 # identified (identified_file, written by auv_mpc_identify)
       actuator_time_constant: 0.1  # s, rudder servo lag in the MPC model (0.0: none)
       schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
+      identified_file: ''        # identified_models.yaml of auv_mpc_identify, for source identified
     estimator:                   # steady-state Kalman filter of the measured state, with an
                                  # input-disturbance state (on: remus100; the linear plant
                                  # is flown without, as in the paper)
@@ -125,6 +128,7 @@
       source: remus100           # paper (eq. 8 matrices) | remus100, as for steering
       actuator_time_constant: 0.1  # s, stern-plane servo lag in the MPC model (0.0: none)
       schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
+      identified_file: ''        # identified_models.yaml of auv_mpc_identify, for source identified
     estimator:                   # steady-state Kalman filter of the measured state, with an
                                  # input-disturbance state (on: remus100; the linear plant
                                  # is flown without, as in the paper)

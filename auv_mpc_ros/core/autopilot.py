@@ -31,6 +31,7 @@ import numpy as np
 
 from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
 from .estimator import DisturbanceKalmanFilter
+from .identified_models import identified_model
 from .models import (
     depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag)
 from .plants import follow_vehicle_limits
@@ -75,14 +76,16 @@ def _fin_model(axis: str) -> Callable[[Mapping, float], LinearModel]:
     gives only the one at 1.54 m/s.
     """
     paper = {'steering': steering_model, 'depth': depth_model}[axis]
-    sources = {'paper': lambda speed: paper(),
-               'remus100': lambda speed: _remus100_models(speed)[axis]}
+    sources = {'paper': lambda params, speed: paper(),
+               'remus100': lambda params, speed: _remus100_models(speed)[axis],
+               'identified': lambda params, speed: identified_model(
+                   params.get('model.identified_file', ''), axis, speed)}
 
     def build(params: Mapping, speed: float) -> LinearModel:
         source = params['model.source']
         if source not in sources:
             raise ValueError(f'model.source must be one of {sorted(sources)}, got {source!r}')
-        return sources[source](speed)
+        return sources[source](params, speed)
     return build
 
 
@@ -105,6 +108,8 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
     limits = follow_vehicle_limits(matched)
     lag = 0.0 if plant == 'linear' else limits.fin_time_constant
     for axis in ('steering', 'depth'):
+        if matched[node_name(axis)].get('model.source') == 'identified':
+            continue  # the user's identified model and lag of this very vehicle
         matched[node_name(axis)]['model.source'] = PLANT_MODEL_SOURCES[plant]
         matched[node_name(axis)]['model.actuator_time_constant'] = lag
     if plant == 'linear':  # the paper's noise-free plant, flown by the paper's bare MPC
@@ -260,7 +265,8 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
         raise ValueError(f'{node_name(axis)}: need setpoint.min < setpoint.max, got '
                          f'{setpoint_range}')
     speeds = params.get('model.schedule_speeds', ())
-    if not (AXIS_SPECS[axis].schedulable and params.get('model.source') == 'remus100'):
+    if not (AXIS_SPECS[axis].schedulable
+            and params.get('model.source') in ('remus100', 'identified')):
         speeds = ()
     if not all(isinstance(s, (int, float)) and 0.3 <= s <= 3.0 for s in speeds):
         raise ValueError(f'{node_name(axis)}: model.schedule_speeds must be surge speeds in '

@@ -178,8 +178,10 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
         'setpoint.max': ParamSpec(float, 'highest accepted speed set point (m/s)', 0.0, 5.0),
     },
     'steering': {
-        'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
-                            '(its linearisation at 1.54 m/s)'),
+        'model.source': _ro(str, 'MPC model: paper (the printed matrices), remus100 '
+                            '(its linearisation) or identified (model.identified_file)'),
+        'model.identified_file': _ro(str, 'identified_models.yaml of auv_mpc_identify '
+                                     '(model.source identified)'),
         'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the remus100 designs the '
                                      'controller switches between (nearest to u)'),
         **_FIN_LIMITS,
@@ -187,8 +189,10 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
                                       -1.0, 1.0),
     },
     'depth': {
-        'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
-                            '(its linearisation at 1.54 m/s)'),
+        'model.source': _ro(str, 'MPC model: paper (the printed matrices), remus100 '
+                            '(its linearisation) or identified (model.identified_file)'),
+        'model.identified_file': _ro(str, 'identified_models.yaml of auv_mpc_identify '
+                                     '(model.source identified)'),
         'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the remus100 designs the '
                                      'controller switches between (nearest to u)'),
         **_FIN_LIMITS,

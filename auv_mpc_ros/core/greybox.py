@@ -1,0 +1,262 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The grey-box model structures of the three axes and their simulation over data windows.
+
+Speed ``u' = a u + b T + c`` with the thrust lag ``T' = (T_c - T) / tau``
+driven by the command; steering ``[v, r, psi]`` and depth ``[w, q, z, theta]``
+with the kinematic rows fixed (``psi' = r``, ``theta' = q``, ``z' = w - U theta``)
+and every other entry of A and B free, driven by the measured fin position.
+Besides the paper's linear terms, the force and moment rows carry nuisance terms
+that are fitted and then left out of the model: a bias (trim) and measured
+states of the other axes (roll for steering, surge for depth), so that the
+decoupled block is estimated without their bias.  The quadratic cross-flow
+damping (``N_rr r|r|`` outweighs the linear yaw damping above ~2 deg/s) is not
+separated: the fitted damping is that of the excitation's amplitude.
+
+Within each sample the fin moves along the fitted servo (first-order lag with a
+slew limit) from its measured position to the next one; the states are
+integrated over :data:`SUBSTEPS` sub-steps by the exact exponential of the
+linear part, the coupling inputs held over each sub-step.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import List, Optional, Tuple
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.signal import savgol_filter
+
+from .models import zoh
+
+#: Sub-steps per sample over which the inputs are reconstructed and the states integrated.
+SUBSTEPS = 5
+
+
+@dataclass(frozen=True)
+class Structure:
+    """
+    The grey-box structure of one axis.
+
+    :param states: the paper's state names; ``fields`` the VehicleState fields.
+    :param actuator: VehicleState field of the actuator position (also the command).
+    :param free_A: (row, column) of the free entries of A; ``free_B`` rows of B.
+    :param kinematics: fixed entries (row, column, value, times_speed): the
+        value is multiplied by the operating speed when ``times_speed``.
+    :param dynamic_rows: rows with a bias and the nuisance terms.
+    :param measured_input: True: driven by the measured actuator position (the
+        servo is fitted apart); False: by the command through a fitted lag.
+    :param coupling: VehicleState fields of other axes, measured inputs of the rows.
+    """
+
+    states: Tuple[str, ...]
+    fields: Tuple[str, ...]
+    units: Tuple[str, ...]
+    actuator: str
+    input_unit: str
+    output: str
+    free_A: Tuple[Tuple[int, int], ...]
+    free_B: Tuple[int, ...]
+    kinematics: Tuple[Tuple[int, int, float, bool], ...]
+    dynamic_rows: Tuple[int, ...]
+    measured_input: bool = True
+    coupling: Tuple[str, ...] = ()
+
+    @property
+    def n(self) -> int:
+        """Return the number of model states (without the actuator)."""
+        return len(self.states)
+
+    @property
+    def simulated(self) -> int:
+        """Return the number of simulated states (the lagged thrust too for speed)."""
+        return self.n if self.measured_input else self.n + 1
+
+    @property
+    def model_parameters(self) -> int:
+        """Return how many leading parameters are entries of A and B."""
+        return len(self.free_A) + len(self.free_B)
+
+    def parameter_names(self) -> List[str]:
+        """Return the names of the fitted parameters, in vector order."""
+        rows = self.dynamic_rows
+        return ([f'A[{i + 1},{j + 1}]' for i, j in self.free_A]
+                + [f'B[{i + 1}]' for i in self.free_B]
+                + [f'{name}->{i + 1}' for name in self.coupling for i in rows]
+                + [f'bias[{i + 1}]' for i in rows] + ['tau'])
+
+    def matrices(self, theta: np.ndarray, speed: float):
+        """Return A, B, coupling gains E, bias and tau of ``theta`` at ``speed`` (m/s)."""
+        n = self.n
+        A = np.zeros((n, n))
+        for i, j, value, times_speed in self.kinematics:
+            A[i, j] = value * speed if times_speed else value
+        values = iter(theta)
+        for i, j in self.free_A:
+            A[i, j] = next(values)
+        B = np.zeros(n)
+        for i in self.free_B:
+            B[i] = next(values)
+        E = np.zeros((n, len(self.coupling)))
+        for c in range(E.shape[1]):
+            for i in self.dynamic_rows:
+                E[i, c] = next(values)
+        bias = np.zeros(n)
+        for i in self.dynamic_rows:
+            bias[i] = next(values)
+        return A, B, E, bias, next(values)
+
+
+def fit_actuator(position: np.ndarray, commands: np.ndarray,
+                 sample_time: float) -> Tuple[float, float]:
+    """
+    Fit the fin servo (lag ``tau`` s, slew limit ``rate`` rad/s) from command to position.
+
+    Each sample is predicted from the measured position one sample before;
+    returns (tau, rate) by :func:`scipy.optimize.least_squares`.
+    """
+    def residuals(parameters):
+        return actuator_path(position[:-1], commands[:-1], parameters[0], parameters[1],
+                             sample_time)[:, -1] - position[1:]
+
+    result = least_squares(residuals, [0.1, 1.0], bounds=([1e-3, 1e-3], [5.0, 100.0]),
+                           x_scale='jac')
+    return float(result.x[0]), float(result.x[1])
+
+
+def actuator_path(start: np.ndarray, commands: np.ndarray, tau: float, rate: float,
+                  sample_time: float) -> np.ndarray:
+    """Positions at the SUBSTEPS + 1 sub-instants of each sample (lag with a slew limit)."""
+    h = sample_time / SUBSTEPS
+    approach = 1.0 - math.exp(-h / tau)
+    path = np.empty((start.size, SUBSTEPS + 1))
+    path[:, 0] = start
+    for j in range(SUBSTEPS):
+        path[:, j + 1] = path[:, j] + np.clip((commands - path[:, j]) * approach,
+                                              -rate * h, rate * h)
+    return path
+
+
+def reconstruct_inputs(structure: Structure, data: np.ndarray, commands: np.ndarray,
+                       servo: Optional[Tuple[float, float]], sample_time: float) -> np.ndarray:
+    """
+    Return the inputs over each sub-step of each sample: (samples - 1, SUBSTEPS, inputs).
+
+    A measured-input structure gets the fin path of the fitted ``servo`` (tau,
+    rate) from each measured position, bent to meet the next one, and the
+    couplings interpolated linearly; otherwise the held command.
+    """
+    if not structure.measured_input:
+        return np.repeat(commands[:-1, None, None], SUBSTEPS, axis=1)
+    n = structure.n
+    path = actuator_path(data[:-1, n], commands[:-1], servo[0], servo[1], sample_time)
+    path += (data[1:, n] - path[:, -1])[:, None] * np.linspace(0.0, 1.0, SUBSTEPS + 1)[None, :]
+    middle = 0.5 * (path[:, 1:] + path[:, :-1])
+    share = ((np.arange(SUBSTEPS) + 0.5) / SUBSTEPS)[None, :, None]
+    couplings = data[:-1, None, n + 1:] * (1.0 - share) + data[1:, None, n + 1:] * share
+    return np.concatenate([middle[:, :, None], couplings], axis=2)
+
+
+def sampled(structure: Structure, theta: np.ndarray, speed: float,
+            sample_time: float) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return Phi and the gains G (SUBSTEPS, states, inputs + 1) of one sample of ``theta``.
+
+    x[k+1] = Phi x[k] + sum_j G_j [u_kj; 1]: the exact response to inputs held
+    over each sub-step (the last column carries the bias).
+    """
+    A, B, E, bias, tau = structure.matrices(theta, speed)
+    n = structure.n
+    if structure.measured_input:
+        big, inputs = A, np.column_stack([B, E])
+    else:
+        big = np.zeros((n + 1, n + 1))
+        big[:n, :n] = A
+        big[:n, n] = B
+        big[n, n] = -1.0 / tau
+        inputs = np.zeros((n + 1, 1))
+        inputs[n, 0] = 1.0 / tau
+        bias = np.append(bias, 0.0)
+    phi_h, gamma_h = zoh(big, np.column_stack([inputs, bias]), sample_time / SUBSTEPS)
+    gains = np.empty((SUBSTEPS,) + gamma_h.shape)
+    gains[-1] = gamma_h
+    for j in range(SUBSTEPS - 2, -1, -1):
+        gains[j] = phi_h @ gains[j + 1]
+    return np.linalg.matrix_power(phi_h, SUBSTEPS), gains
+
+
+def predict(phi: np.ndarray, gains: np.ndarray, measured: np.ndarray, inputs: np.ndarray,
+            scale: np.ndarray) -> np.ndarray:
+    """
+    Predict windows from their best initial states: (windows, samples + 1, states).
+
+    ``measured`` (windows, samples + 1, states), ``inputs`` (windows, samples,
+    SUBSTEPS, inputs) from :func:`reconstruct_inputs`.  The prediction is linear
+    in a window's initial state x0, so x0 is the ``scale``-weighted least-squares
+    fit to the window's own measurements (variable projection; MATLAB's
+    ``compare`` estimates initial conditions the same way): a noisy first sample
+    does not bias the model, and an unstable model is never simulated far.
+    """
+    forcing = (np.einsum('jsm,wkjm->wks', gains[:, :, :-1], inputs)
+               + gains[:, :, -1].sum(axis=0))
+    samples = inputs.shape[1]
+    forced = np.zeros_like(measured)
+    free = np.empty((samples + 1,) + phi.shape)
+    free[0] = np.eye(phi.shape[0])
+    for k in range(samples):
+        forced[:, k + 1] = forced[:, k] @ phi.T + forcing[:, k]
+        free[k + 1] = phi @ free[k]
+    weighted = (free / scale[None, :, None]).reshape(-1, phi.shape[0])
+    target = ((measured - forced) / scale).reshape(measured.shape[0], -1)
+    initial, *_ = np.linalg.lstsq(weighted, target.T, rcond=None)
+    return forced + np.einsum('kij,wj->wki', free, initial.T)
+
+
+def initial_guess(structure: Structure, data: np.ndarray, sample_time: float,
+                  tau: float) -> np.ndarray:
+    """
+    Equation-error least squares: smoothed rates on states, inputs and 1.
+
+    Rows with a free entry hold no fixed (kinematic) one, so each is a plain
+    regression; Savitzky-Golay smoothing keeps most sensor noise out of the rates.
+    """
+    n = structure.n
+    couplings = len(structure.coupling)
+    length = min(11, data.shape[0] - 1 - (data.shape[0] % 2 == 0))
+    rates = savgol_filter(data[:, :n], length, 2, deriv=1, delta=sample_time, axis=0)
+    smooth = savgol_filter(data[:, :n + 1 + couplings], length, 2, axis=0)
+    regressors = np.column_stack([smooth, np.ones(data.shape[0])])
+    extra = list(range(n + 1, regressors.shape[1]))
+    values = {}
+    for row in range(n):
+        use = [j for i, j in structure.free_A if i == row]
+        use += [n] if row in structure.free_B else []
+        use += extra if row in structure.dynamic_rows else []
+        if use:
+            solution, *_ = np.linalg.lstsq(regressors[:, use], rates[:, row], rcond=None)
+            values.update({(row, j): value for j, value in zip(use, solution)})
+    return np.array([values[(i, j)] for i, j in structure.free_A]
+                    + [values[(i, n)] for i in structure.free_B]
+                    + [values[(i, j)] for j in extra for i in structure.dynamic_rows]
+                    + [tau])
+
+
+def thrust_lag(thrust: np.ndarray, commands: np.ndarray, sample_time: float) -> float:
+    """First-order lag (s) from the regression T[k+1] - T[k] = g (T_c[k] - T[k])."""
+    moved = commands[:-1] - thrust[:-1]
+    denominator = float(moved @ moved)
+    gain = float(moved @ np.diff(thrust)) / denominator if denominator > 0 else 0.5
+    return -sample_time / math.log(1.0 - min(max(gain, 1e-3), 1.0 - 1e-3))

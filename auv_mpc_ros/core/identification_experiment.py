@@ -1,0 +1,211 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Identification data: a closed-loop excitation experiment on a plant, or a recorded CSV.
+
+Experiment: the autopilot holds the operating point (speed, depth, heading) and a
+bounded PRBS (a maximum-length sequence, :func:`scipy.signal.max_len_seq`, each
+bit held a few control periods) is added to one command at a time, axis by axis
+(closed loop, so the open-loop unstable depth and steering dynamics stay
+bounded).  The vehicle must stay inside an :class:`Envelope`; leaving it (or the
+plant diverging) aborts the experiment with an :class:`IdentificationError`.
+"""
+
+from dataclasses import dataclass, field, replace
+import math
+from pathlib import Path
+from typing import Dict, List, Mapping, Sequence, Tuple
+
+import numpy as np
+from scipy.signal import max_len_seq
+
+from .autopilot import Autopilot, AXES, COMMAND_FIELDS, SETPOINT_FIELDS
+from .identification import IdentificationError, Segment, STRUCTURES
+from .plant_base import PlantDivergedError
+from .plants import initial_state
+from .vehicle import Commands, Plant, Setpoints, STATE_FIELDS
+
+
+@dataclass(frozen=True)
+class Excitation:
+    """
+    The dither of each axis: PRBS amplitude (command unit), bit length and durations.
+
+    :param amplitude: +/- dither added to the autopilot's command (N, rad).
+    :param hold: control periods each PRBS bit is held (longer for slower axes).
+    :param setpoint_amplitude: +/- slow PRBS on the axis' set point around the
+        operating point (m/s, rad, m): the large, slow motion that lifts the
+        states above the sensor noise (the command dither adds the fast part).
+    :param setpoint_hold: control periods each set-point bit is held.
+    :param duration: seconds of dithered flight per axis and speed.
+    :param settle: seconds of undithered flight first (the autopilot settles).
+    """
+
+    amplitude: Mapping[str, float] = field(default_factory=lambda: {
+        'speed': 1.5, 'steering': 0.03, 'depth': 0.03})
+    hold: Mapping[str, int] = field(default_factory=lambda: {
+        'speed': 15, 'steering': 5, 'depth': 5})
+    setpoint_amplitude: Mapping[str, float] = field(default_factory=lambda: {
+        'speed': 0.1, 'steering': 0.26, 'depth': 0.5})
+    setpoint_hold: Mapping[str, int] = field(default_factory=lambda: {
+        'speed': 100, 'steering': 50, 'depth': 75})
+    duration: float = 200.0
+    settle: float = 20.0
+    seed: int = 0
+
+    def __post_init__(self):
+        for axis in AXES:
+            if not (self.amplitude.get(axis, 0.0) > 0.0 and self.hold.get(axis, 0) >= 1):
+                raise ValueError(f'excitation of {axis}: need amplitude > 0 and hold >= 1')
+        if not (self.duration > 0.0 and self.settle >= 0.0):
+            raise ValueError('excitation: need duration > 0 and settle >= 0')
+
+    def sequence(self, axis: str, n_samples: int, setpoint: bool = False) -> np.ndarray:
+        """Return ``n_samples`` values (+/- amplitude) of the command (or set-point) PRBS."""
+        hold = (self.setpoint_hold if setpoint else self.hold)[axis]
+        bits = max(4, math.ceil(math.log2(n_samples / hold + 1)))
+        sequence = max_len_seq(bits)[0].astype(float) * 2.0 - 1.0
+        rng = np.random.default_rng([self.seed, AXES.index(axis), int(setpoint)])
+        sequence = np.repeat(np.roll(sequence, rng.integers(sequence.size)), hold)
+        amplitude = (self.setpoint_amplitude if setpoint else self.amplitude)[axis]
+        return amplitude * sequence[:n_samples]
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """Where the experiment may fly: |pitch| (rad), depth, heading and speed bands."""
+
+    pitch_max: float = math.radians(20.0)
+    depth_band: float = 10.0
+    heading_band: float = math.radians(45.0)
+    speed_band: float = 0.6
+
+    def violation(self, state, setpoints: Setpoints) -> str:
+        """Return why ``state`` is outside the envelope around ``setpoints`` ('' inside)."""
+        heading_error = math.remainder(state.yaw - setpoints.heading, 2.0 * math.pi)
+        checks = (
+            (abs(state.pitch) > self.pitch_max,
+             f'pitch {math.degrees(state.pitch):.1f} deg outside +/- '
+             f'{math.degrees(self.pitch_max):.1f} deg'),
+            (abs(state.down - setpoints.depth) > self.depth_band,
+             f'depth {state.down:.2f} m outside {setpoints.depth:g} +/- {self.depth_band:g} m'),
+            (abs(heading_error) > self.heading_band,
+             f'heading {math.degrees(heading_error):.1f} deg off the operating heading'),
+            (abs(state.u - setpoints.speed) > self.speed_band,
+             f'speed {state.u:.2f} m/s outside {setpoints.speed:g} +/- {self.speed_band:g}'),
+            (not state.is_finite(), 'non-finite state'),
+        )
+        return next((why for bad, why in checks if bad), '')
+
+
+def run_experiment(plant: Plant, autopilot: Autopilot, speeds: Sequence[float],
+                   axes: Sequence[str] = AXES,
+                   command_limits: Mapping[str, Tuple[float, float]] = None,
+                   excitation: Excitation = Excitation(), envelope: Envelope = Envelope(),
+                   depth: float = 30.0, heading: float = 0.0) -> List[Segment]:
+    """
+    Fly the excitation experiment; return one :class:`Segment` per (speed, axis).
+
+    :param command_limits: (low, high) per axis that dithered commands are clipped to
+        (default: no clipping; the actuators saturate anyway).
+    :raises IdentificationError: the vehicle left the envelope or the plant diverged.
+    """
+    period = autopilot.control_period
+    n_settle = round(excitation.settle / period)
+    n_run = round(excitation.duration / period)
+    segments = []
+    for speed in speeds:
+        operating = Setpoints(speed=float(speed), heading=heading, depth=depth)
+        for axis in axes:
+            dither = np.concatenate([np.zeros(n_settle), excitation.sequence(axis, n_run)])
+            moves = np.concatenate([np.zeros(n_settle),
+                                    excitation.sequence(axis, n_run, setpoint=True)])
+            setpoint_name = SETPOINT_FIELDS[axis]
+            low, high = (command_limits or {}).get(axis, (-math.inf, math.inf))
+            states = np.empty((n_run, len(STATE_FIELDS)))
+            commands = np.empty(n_run)
+            plant.reset(initial_state({'initial.speed': speed, 'initial.depth': depth,
+                                       'initial.heading': heading}, plant))
+            autopilot.reset()
+            for k in range(n_settle + n_run):
+                setpoints = replace(operating, **{
+                    setpoint_name: getattr(operating, setpoint_name) + moves[k]})
+                measured = plant.measure()
+                why = envelope.violation(plant.state, operating)
+                if why:
+                    raise IdentificationError(
+                        f'experiment aborted ({axis} at {speed:g} m/s, t = {k * period:.1f} s): '
+                        f'{why}')
+                command, _ = autopilot.step(measured, setpoints)
+                name = COMMAND_FIELDS[axis]
+                value = min(max(getattr(command, name) + dither[k], low), high)
+                command = Commands(**{**vars(command), name: value})
+                if k >= n_settle:
+                    states[k - n_settle] = measured.to_array()
+                    commands[k - n_settle] = value
+                try:
+                    plant.step(command, period)
+                except PlantDivergedError as error:
+                    raise IdentificationError(f'experiment aborted: {error}') from None
+            segments.append(Segment(axis, float(speed), period, states, commands))
+    return segments
+
+
+def required_columns(axes: Sequence[str] = AXES) -> List[str]:
+    """Return the CSV columns :func:`segments_from_csv` needs for ``axes``."""
+    columns = []
+    for axis in axes:
+        structure = STRUCTURES[axis]
+        columns += [f'measured_{name}'
+                    for name in structure.fields + (structure.actuator,) + structure.coupling]
+        columns.append(f'command_{COMMAND_FIELDS[axis]}')
+    return ['time', 'measured_u'] + [c for c in dict.fromkeys(columns) if c != 'measured_u']
+
+
+def segments_from_csv(path: Path, axes: Sequence[str] = AXES) -> List[Segment]:
+    """
+    Read a recorded run (``trajectory.csv`` of auv_mpc_sim, or any CSV with the columns).
+
+    Needs ``time`` (s, uniform steps), ``measured_<field>`` of every state the
+    axes use and ``command_<thrust|rudder|stern_plane>``; the operating speed is
+    the mean measured surge speed.  IdentificationError naming what is missing.
+    """
+    try:
+        with open(path) as stream:
+            header = stream.readline().strip().split(',')
+        table = np.loadtxt(path, delimiter=',', skiprows=1, ndmin=2)
+    except (OSError, ValueError) as error:
+        raise IdentificationError(f'{path}: cannot read: {error}') from None
+    missing = [c for c in required_columns(axes) if c not in header]
+    if missing:
+        raise IdentificationError(f'{path}: missing column(s) {", ".join(missing)}')
+    if table.shape[1] != len(header):
+        raise IdentificationError(f'{path}: {table.shape[1]} values per row, '
+                                  f'{len(header)} column names')
+    columns: Dict[str, np.ndarray] = {name: table[:, i] for i, name in enumerate(header)}
+    time = columns['time']
+    steps = np.diff(time)
+    if time.size < 3 or not np.all(np.isfinite(time)):
+        raise IdentificationError(f'{path}: too few rows or a non-finite time')
+    sample_time = float(np.median(steps))
+    if not (sample_time > 0.0 and np.allclose(steps, sample_time, rtol=1e-6, atol=1e-9)):
+        raise IdentificationError(f'{path}: time must advance in uniform steps')
+    states = np.zeros((time.size, len(STATE_FIELDS)))
+    for i, name in enumerate(STATE_FIELDS):
+        if f'measured_{name}' in columns:
+            states[:, i] = columns[f'measured_{name}']
+    speed = float(np.nanmean(columns['measured_u']))
+    return [Segment(axis, speed, sample_time, states, columns[f'command_{COMMAND_FIELDS[axis]}'])
+            for axis in axes]
