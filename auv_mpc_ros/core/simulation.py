@@ -31,8 +31,9 @@ import numpy as np
 from . import frames
 from .autopilot import Autopilot, AXES, COMMAND_FIELDS, match_plant, SETPOINT_FIELDS
 from .config import load_params
-from .plants import initial_state as trimmed_state, make_plant
+from .plants import initial_state, make_plant
 from .scenarios import load_scenario, Scenario, SETPOINT_NAMES, SETPOINT_STATE_FIELDS
+from .trajectory_log import empty_log
 from .vehicle import Plant, Setpoints, STATE_FIELDS, VehicleState
 
 #: Relative tolerance for a duration to be a whole number of control periods.
@@ -138,27 +139,28 @@ def control_steps(duration: float, control_period: float) -> int:
     return n
 
 
-def initial_state(plant: Plant, scenario: Scenario) -> VehicleState:
+def start_state(plant: Plant, scenario: Scenario) -> VehicleState:
     """
     Return the state :func:`simulate` resets ``plant`` to.
 
     The scenario's initial speed, heading and depth, level, fins at zero and the
     plant's trim thrust for that speed (see :func:`auv_mpc_ros.core.plants.initial_state`).
     """
-    return trimmed_state({f'initial.{name}': getattr(scenario.initial, name)
+    return initial_state({f'initial.{name}': getattr(scenario.initial, name)
                           for name in SETPOINT_NAMES}, plant)
 
 
 def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
              duration: Optional[float] = None, plant_name: str = '',
              progress: Optional[Callable[[int, int], None]] = None,
-             through_odometry: bool = False) -> Trajectory:
+             through_odometry: bool = False,
+             guidance: Optional[Callable[[int, VehicleState], Setpoints]] = None) -> Trajectory:
     """
     Fly ``plant`` with ``autopilot`` over ``scenario`` and log every control instant.
 
     The loop, with Ts = ``autopilot.control_period`` and n = duration / Ts:
 
-    1. ``plant.reset(initial_state(plant, scenario))`` (time 0, noise re-seeded),
+    1. ``plant.reset(start_state(plant, scenario))`` (time 0, noise re-seeded),
        then ``autopilot.reset()``.
     2. For k = 0 .. n-1, at t_k = k * Ts (computed as a product, never summed):
        ``measured = plant.measure()`` (the autopilot sees it through
@@ -185,30 +187,34 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     :param through_odometry: give the autopilot the measured state as the ROS
         controllers receive it (attitude through a quaternion), so that the
         trajectory equals the ROS lockstep run bit for bit.
+    :param guidance: set points of instant k from the state the autopilot
+        sees, ``guidance(k, seen)``, instead of the scenario's schedule (a
+        mission: :mod:`auv_mpc_ros.core.survey`).
     """
     period = autopilot.control_period
     n = control_steps(scenario.duration if duration is None else duration, period)
+    log = empty_log(n)  # first: ValueError if the run is too long to log in memory
     times = np.arange(n) * period
-    setpoints = scenario.schedule.sample(times)
-    setpoint_rows = setpoints.tolist()
-    n_fields, n_axes = len(STATE_FIELDS), len(AXES)
-    state_log = np.empty((n, n_fields))
-    measured_log = np.empty((n, n_fields))
-    command_log = np.empty((n, n_axes))
-    status_log = np.empty((n, n_axes), dtype=np.int8)
-    solve_log = np.empty((n, n_axes))
-    active_log = np.empty((n, n_axes), dtype=np.int32)
-    slack_log = np.empty((n, n_axes))
+    log['setpoints'][:] = scenario.schedule.sample(times)
+    setpoint_rows = log['setpoints'].tolist()
+    state_log, measured_log, command_log = log['state'], log['measured'], log['commands']
+    status_log, solve_log = log['status'], log['solve_time']
+    active_log, slack_log = log['active_constraints'], log['slack']
     report_every = max(1, n // PROGRESS_REPORTS)
 
     start = wall_clock.perf_counter()
-    plant.reset(initial_state(plant, scenario))
+    plant.reset(start_state(plant, scenario))
     autopilot.reset()
     state = plant.state
     for k in range(n):
         measured = plant.measure()
         seen = frames.through_odometry(measured) if through_odometry else measured
-        commands, results = autopilot.step(seen, Setpoints(*setpoint_rows[k]))
+        if guidance is None:
+            setpoint = Setpoints(*setpoint_rows[k])
+        else:
+            setpoint = guidance(k, seen)
+            log['setpoints'][k] = (setpoint.speed, setpoint.heading, setpoint.depth)
+        commands, results = autopilot.step(seen, setpoint)
         state_log[k] = _state_values(state)
         measured_log[k] = _state_values(measured)
         command_log[k] = _command_values(commands)
@@ -224,10 +230,7 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     wall_time = wall_clock.perf_counter() - start
     return Trajectory(
         scenario=scenario, plant_name=plant_name, control_period=period, plant_dt=plant.dt,
-        time=times, state=state_log, measured=measured_log, setpoints=setpoints,
-        commands=command_log, status=status_log, solve_time=solve_log,
-        active_constraints=active_log, slack=slack_log, final_state=state.to_array(),
-        wall_time=wall_time)
+        time=times, final_state=state.to_array(), wall_time=wall_time, **log)
 
 
 def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optional[str] = None,
