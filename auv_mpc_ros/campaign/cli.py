@@ -50,6 +50,9 @@ SINGLE_THREADED = dict.fromkeys(('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL
 CONNECT_TIMEOUT = 30.0
 #: Seconds without any worker in the cluster before a campaign gives up (its rows are kept).
 NO_WORKERS_TIMEOUT = 120.0
+#: Seconds between two looks for finished runs, and between two looks at the workers.
+POLL_INTERVAL = 0.05
+WORKER_CHECK_INTERVAL = 5.0
 
 
 class CampaignProgress:
@@ -136,11 +139,12 @@ def run_campaign(spec: CampaignSpec, out: Path, client, progress: CampaignProgre
     """
     Fly the runs of ``spec`` not yet in ``out`` on ``client``; return the table.
 
-    The table is rewritten every :data:`WRITE_INTERVAL` s and at the end, also
-    when interrupted (KeyboardInterrupt, re-raised after the write).
+    The table is rewritten every :data:`WRITE_INTERVAL` s (less often once a
+    rewrite takes long) and at the end, also when interrupted (KeyboardInterrupt,
+    re-raised after the write); ValueError when the cluster has lost every worker.
     ``on_row`` is called with each finished row.
     """
-    from distributed import wait
+    from distributed import as_completed
     table = ResultsTable(out, spec)
     todo = [index for index in range(spec.n_runs) if index not in table.finished]
     progress = progress or CampaignProgress(None, spec.n_runs, spec.n_runs - len(todo))
@@ -151,21 +155,25 @@ def run_campaign(spec: CampaignSpec, out: Path, client, progress: CampaignProgre
     futures = client.map(fly_index, [context] * len(todo), [spec_future] * len(todo), todo,
                          pure=False)
     index_of = {future.key: index for future, index in zip(futures, todo)}
-    last_write = last_worker = time.monotonic()
-    pending = set(futures)
+    completed = as_completed(futures)
+    last_write = last_look = last_worker = time.monotonic()
+    write_cost = 0.0
     try:
-        while pending:
-            try:
-                done, pending = wait(pending, timeout=WRITE_INTERVAL,
-                                     return_when='FIRST_COMPLETED')
-            except TimeoutError:  # nothing finished in the interval
-                done = set()
-            if client.scheduler_info()['workers']:
-                last_worker = time.monotonic()
-            elif time.monotonic() - last_worker > NO_WORKERS_TIMEOUT:
-                raise ValueError(f'the Dask cluster has had no workers for '
-                                 f'{NO_WORKERS_TIMEOUT:g} s; {len(table.rows)} runs kept')
-            for future in done:
+        while not completed.is_empty():
+            batch = completed.next_batch(block=False)
+            now = time.monotonic()
+            if not batch:
+                if now - last_look > WORKER_CHECK_INTERVAL:
+                    last_look = now
+                    if client.scheduler_info()['workers']:
+                        last_worker = now
+                    elif now - last_worker > NO_WORKERS_TIMEOUT:
+                        raise ValueError(f'the Dask cluster has had no workers for '
+                                         f'{NO_WORKERS_TIMEOUT:g} s; {len(table.rows)} runs kept')
+                time.sleep(POLL_INTERVAL)
+                continue
+            last_worker = now
+            for future in batch:
                 try:
                     row = future.result()
                 except Exception as error:  # noqa: B902 - a lost worker is one failed run
@@ -175,9 +183,11 @@ def run_campaign(spec: CampaignSpec, out: Path, client, progress: CampaignProgre
                 progress.update(row['status'])
                 if on_row is not None:
                     on_row(row)
-            if time.monotonic() - last_write > WRITE_INTERVAL:
+            # Rewriting the whole table costs more as it grows: at most ~5 % of the time.
+            if now - last_write > max(WRITE_INTERVAL, 20.0 * write_cost):
                 table.write()
                 last_write = time.monotonic()
+                write_cost = last_write - now
     finally:
         client.cancel(futures)
         table.write()
