@@ -25,14 +25,14 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numba</exec_depend>
-  <!-- DAQP (dual active-set QP solver, chosen by bench/bench_qp.py) has no apt package.
-       The key follows rosdistro's "<name>-pip" convention; if your rosdep sources do not
-       know it, `pip install daqp` (setup.py declares it too). -->
-  <exec_depend>python3-daqp-pip</exec_depend>
-  <!-- auv_mpc_campaign: Dask distributed execution and the Parquet results table. -->
-  <exec_depend>python3-dask</exec_depend>
-  <exec_depend>python3-distributed</exec_depend>
-  <exec_depend>python3-pyarrow-pip</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <!-- Four dependencies have no rosdep key that we could confirm (rosdep install would fail
+       on a made-up one), so they come from pip, as setup.py declares them:
+       `pip install daqp rosbags "dask[distributed]" pyarrow`.
+       DAQP is the QP solver (chosen by bench/bench_qp.py); rosbags writes the MCAP bags of
+       `auv_mpc_launch --bag` and `auv_mpc_sim --bag`; Dask distributed runs
+       `auv_mpc_campaign` and pyarrow writes its Parquet results table. -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

@@ -38,9 +38,10 @@ from auv_mpc_ros.launcher.composition import EXECUTORS, run_in_process
 from auv_mpc_ros.launcher.processes import run_processes
 from auv_mpc_ros.launcher.run import Run
 from auv_mpc_ros.nodes import qos
-from auv_mpc_ros.nodes.params import ParameterError
+from auv_mpc_ros.nodes.params import check_ros_arguments, error_line, ParameterError
 import rclpy
 from rclpy.context import Context
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
@@ -54,6 +55,8 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                         help='ROS 2 params file (default: the installed config/auv_mpc.yaml)')
     parser.add_argument('--scenario', choices=scenario_names(), default=None,
                         help='scenario of config/scenarios.yaml (else hold set points)')
+    parser.add_argument('--mission', help='survey mission file (YAML or CSV, or a name in '
+                        'config/missions/, e.g. lawnmower.yaml) flown by the guidance node')
     parser.add_argument('--depth', type=float, help='held depth set point (m, positive down)')
     parser.add_argument('--heading', type=float,
                         help='held compass heading set point (rad, 0 = north, clockwise)')
@@ -76,11 +79,16 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser.add_argument('--namespace', default='/' + qos.NAMESPACE, help='node namespace')
     parser.add_argument('--out', type=Path, default=None,
                         help='directory for trajectory.csv and the PNG plots')
+    parser.add_argument('--bag', type=Path, default=None,
+                        help='record the run as a rosbag2 MCAP bag in this new folder')
     parser.add_argument('--quiet', action='store_true', help='no status line')
     args = parser.parse_args(argv)
     if args.scenario is not None and any(
             getattr(args, name) is not None for name in SETPOINT_NAMES):
         parser.error('give either --scenario or held set points, not both')
+    if args.mission is not None and (args.scenario is not None or any(
+            getattr(args, name) is not None for name in SETPOINT_NAMES)):
+        parser.error('--mission flies its own set points: no --scenario or held set points')
     for name in ('duration', *SETPOINT_NAMES):
         value = getattr(args, name)
         if value is not None and not math.isfinite(value):
@@ -93,26 +101,27 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Entry point of ``auv_mpc_launch``; 0 on success or Ctrl-C, 2 on bad arguments."""
+    """Entry point of ``auv_mpc_launch``; 0 on success or Ctrl-C, 2 on bad input, 1 on failure."""
     argv = sys.argv if argv is None else ['auv_mpc_launch', *argv]
-    args = parse_args(remove_ros_args(argv)[1:])
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     try:
+        check_ros_arguments(argv)
+        args = parse_args(remove_ros_args(argv)[1:])
         run = Run(args, args.params_file or default_params_file())
-    except (OSError, ValueError) as error:
-        print(f'auv_mpc_launch: {error}', file=sys.stderr)
+    except (OSError, ValueError, _rclpy.RCLError) as error:
+        print(f'auv_mpc_launch: error: {error_line(error)}', file=sys.stderr)
         return 2
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     # Ctrl-C and SIGTERM only set a flag: the loop ends, the nodes are torn down
     # and the log is written while the context is still valid (rclpy's own handler
     # would invalidate it under a running callback).
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, run.request_stop)
     context = Context()
-    rclpy.init(args=argv, context=context, signal_handler_options=SignalHandlerOptions.NO)
     try:
+        rclpy.init(args=argv, context=context, signal_handler_options=SignalHandlerOptions.NO)
         (run_processes if args.processes else run_in_process)(run, context)
-    except ParameterError as error:
-        print(f'auv_mpc_launch: {error}', file=sys.stderr)
+    except (ParameterError, _rclpy.RCLError) as error:
+        print(f'auv_mpc_launch: error: {error_line(error)}', file=sys.stderr)
         return 1
     finally:
         rclpy.try_shutdown(context=context)

@@ -19,20 +19,24 @@ The launcher's ``--processes`` mode: each node a child process, over DDS on loop
 The mission runs in the launcher and logs the run from the topics.
 """
 
-import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from typing import List, Sequence
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
+from auv_mpc_ros.core.config import full_name, read_params_file, resolve
 from auv_mpc_ros.launcher.composition import node_overrides
 from auv_mpc_ros.launcher.mission import Mission
 from auv_mpc_ros.launcher.run import Run, spin
+from auv_mpc_ros.launcher.survey import add_guidance
 from auv_mpc_ros.nodes.params import PLANT_NODE
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+import yaml
 
 #: Seconds a child process gets to exit after SIGINT before it is killed.
 CHILD_GRACE = 10.0
@@ -42,29 +46,48 @@ CHILD_COMMANDS = {PLANT_NODE: ['auv_mpc_ros.nodes.plant_simulator'],
                      for axis in AXES}}
 
 
-def child_command(name: str, run: Run, params_file: os.PathLike) -> List[str]:
+def child_params_file(run: Run, folder: Path) -> Path:
+    """
+    Write the one params file every child process loads; return its path.
+
+    Per node, what the run's params file gives it (rcl's rule,
+    :func:`auv_mpc_ros.core.config.resolve`, in the run's namespace) with the
+    launcher's overrides (:func:`node_overrides`) on top, under ``/**/<node>``.
+    As the child's only params file, nothing can outrank the overrides, whatever
+    the order of the user's sections (a ``-p`` would lose to a ``/**/<node>``
+    section that follows ``/**``).
+    """
+    sections = read_params_file(run.params_file)
+    overrides = node_overrides(run.scenario, run.args.sim_time, run.params_file, run.plant,
+                               run.args.namespace)
+    document = {}
+    for name in CHILD_COMMANDS:
+        values = resolve(sections, full_name(name, run.args.namespace))
+        values.update((p.name, p.value) for p in overrides[name])
+        document[f'/**/{name}'] = {'ros__parameters': values}
+    path = folder / 'params.yaml'
+    path.write_text(yaml.safe_dump(document))
+    return path
+
+
+def child_command(name: str, run: Run, params_file: Path) -> List[str]:
     """Return the command line of the child process that runs node ``name``."""
-    overrides = node_overrides(run.scenario, run.args.sim_time, params_file, run.plant)[name]
-    parameters = [item for p in overrides for item in ('-p', f'{p.name}:={_yaml(p.value)}')]
     return [sys.executable, '-m', *CHILD_COMMANDS[name], '--ros-args',
-            '--params-file', str(params_file), '-r', f'__ns:={run.args.namespace}',
-            *parameters]
-
-
-def _yaml(value) -> str:
-    return str(value).lower() if isinstance(value, bool) else str(value)
+            '--params-file', str(params_file), '-r', f'__ns:={run.args.namespace}']
 
 
 def stop_children(children: Sequence[subprocess.Popen]) -> None:
     """
-    SIGINT every child, wait up to :data:`CHILD_GRACE` s, then kill what is left.
+    SIGTERM every child, wait up to :data:`CHILD_GRACE` s, then kill what is left.
 
     The children run in their own session, so a Ctrl-C in the terminal reaches
-    only the launcher, and each child gets exactly one SIGINT from here.
+    only the launcher, and each child gets exactly one SIGTERM from here: a node
+    shuts down cleanly on it, and one still loading its modules ends at once
+    (a SIGINT there would print a KeyboardInterrupt traceback).
     """
     for child in children:
         if child.poll() is None:
-            child.send_signal(signal.SIGINT)
+            child.send_signal(signal.SIGTERM)
     deadline = time.monotonic() + CHILD_GRACE
     for child in children:
         try:
@@ -80,16 +103,28 @@ def run_processes(run: Run, context: Context) -> float:
                       from_topics=True, namespace=run.args.namespace, context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(mission)
+    nodes = {'mission': mission}
+    recorder = run.recorder(context)
+    if recorder is not None:
+        executor.add_node(recorder)
     children: List[subprocess.Popen] = []
     wall_time = 0.0
-    try:
-        for name in CHILD_COMMANDS:
-            children.append(subprocess.Popen(child_command(name, run, run.params_file),
-                                             start_new_session=True))
-        wall_time = spin(run, executor, mission)
-    finally:
-        stop_children(children)
-        run.finish(mission, wall_time)
-        executor.shutdown()
-        mission.destroy_node()
+    with tempfile.TemporaryDirectory(prefix='auv_mpc_launch_') as folder:
+        try:
+            if run.survey is not None:  # the guidance runs here, beside the mission
+                add_guidance(executor, nodes, context, run.params_file, run.survey,
+                             run.args.sim_time, run.args.namespace)
+            params_file = child_params_file(run, Path(folder))
+            for name in CHILD_COMMANDS:
+                children.append(subprocess.Popen(child_command(name, run, params_file),
+                                                 start_new_session=True))
+            wall_time = spin(run, executor, mission)
+        finally:
+            stop_children(children)  # before the params file goes
+            run.finish(mission, wall_time)
+            executor.shutdown()
+            for node in nodes.values():
+                node.destroy_node()
+            if recorder is not None:
+                recorder.destroy_node()
     return wall_time

@@ -22,20 +22,29 @@ Also here: the helpers that run the nodes (:func:`run_node`, :func:`spin_until`,
 :func:`params_files`).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
+from pathlib import Path
+import re
 import signal
 import sys
 import time
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
+from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
 from auv_mpc_ros.core.autopilot import AXES, node_name
-from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.config import default_params_file, load_params, PACKAGE, \
+    PARAMS_FILE_NAME, read_params_file, unknown_parameters
+from auv_mpc_ros.core.guide import GUIDANCE_NODE
+from auv_mpc_ros.core.plants import actuator_limits
+from auv_mpc_ros.nodes import qos
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.exceptions import InvalidNamespaceException, InvalidNodeNameException, \
+    InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -87,6 +96,36 @@ _UNDESCRIBED = 'see config/auv_mpc.yaml'
 _LOCKSTEP = 'sim-time lockstep: step on each control instant published by the plant ' \
     '(controllers step on odometry arrival instead of their timer)'
 
+#: The state checks of core/state_integrity.py, shared by every node ("/**"); the controllers
+#: use them.
+_STATE_INTEGRITY_SPECS: Dict[str, ParamSpec] = {
+    'plausibility.position_max': ParamSpec(float, 'largest plausible |north|, |east| (m)',
+                                           1.0, 1e9),
+    'plausibility.depth_min': ParamSpec(float, 'shallowest plausible depth (m, negative: above '
+                                        'the surface)', -1e3, 0.0),
+    'plausibility.depth_max': ParamSpec(float, 'deepest plausible depth (m)', 1.0, 1e5),
+    'plausibility.speed_max': ParamSpec(float, 'largest plausible |u| (m/s)', 0.1, 100.0),
+    'plausibility.cross_speed_max': ParamSpec(float, 'largest plausible |v|, |w| (m/s)',
+                                              0.1, 100.0),
+    'plausibility.rate_max': ParamSpec(float, 'largest plausible |p|, |q|, |r| (rad/s)',
+                                       0.1, 100.0),
+    'plausibility.fin_max': ParamSpec(float, 'largest plausible fin position (rad)', 0.01,
+                                      math.pi),
+    'plausibility.thrust_min': ParamSpec(float, 'lowest plausible thrust (N)', -1e4, 0.0),
+    'plausibility.thrust_max': ParamSpec(float, 'highest plausible thrust (N)', 0.01, 1e4),
+    'state_integrity.future_tolerance': ParamSpec(float, 'seconds a state stamp may lead the '
+                                                  "controller's clock", 0.0, 3600.0),
+    'state_integrity.restart_jump': ParamSpec(float, 'smallest backward stamp jump that may be '
+                                              'a restarted plant (s)', 0.0, 1e6),
+    'state_integrity.restart_messages': ParamSpec(int, 'consecutive states on the earlier '
+                                                  'timeline that confirm a restart', 1, 1000),
+    'state_integrity.restart_persistence': ParamSpec(float, 'least steady time the earlier '
+                                                     'timeline lasts to confirm a restart (s)',
+                                                     0.0, 3600.0),
+    'state_integrity.reset_interval': ParamSpec(float, 'least steady time between two '
+                                                'controller resets (s)', 0.0, 3600.0),
+}
+
 PLANT_SPECS: Dict[str, ParamSpec] = {
     'plant': _ro(str, 'plant model: linear (the paper decoupled models) or remus100 (6-DOF)'),
     'integration_step': _ro(float, 'fixed integration step (s)', 1e-4, 0.2),
@@ -118,6 +157,15 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
                          'instant (speed, steering, depth)'),
     'diagnostics_period': _ro(float, 'wall time between two /diagnostics statuses of the '
                               'plant (s)', 0.01, 3600.0),
+    'command_stale_periods': ParamSpec(float, 'control periods without a command on an '
+                                       'actuator before the vehicle failsafe', 1.0, 1e6),
+    'vehicle_failsafe.thrust': ParamSpec(float, 'thrust of the vehicle failsafe (N)',
+                                         -100.0, 100.0),
+    'vehicle_failsafe.rudder': ParamSpec(float, 'rudder of the vehicle failsafe (rad)',
+                                         -1.0, 1.0),
+    'vehicle_failsafe.stern_plane': ParamSpec(float, 'stern plane of the vehicle failsafe '
+                                              '(rad; negative = rise)', -1.0, 1.0),
+    **_STATE_INTEGRITY_SPECS,
 }
 
 _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
@@ -136,6 +184,11 @@ _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
     'lockstep': _ro(bool, _LOCKSTEP),
     'failsafe.stale_periods': ParamSpec(float, 'control periods without a valid state '
                                         'before the failsafe command', 1.0, 1000.0),
+    'failsafe.hold_periods': ParamSpec(float, 'control periods without a valid state before '
+                                       'the last command is held', 1.0, 1000.0),
+    'failsafe.setpoint_wait': ParamSpec(float, 'steady seconds with a state but no set point '
+                                        'before the current output is held', 0.0, 3600.0),
+    **_STATE_INTEGRITY_SPECS,
     'limits.follow_vehicle': _ro(bool, "limits.input_min/max are the vehicle's actuator "
                                  'limits (plant_simulator.vehicle) when the launcher or '
                                  'auv_mpc_sim matches the controllers to the plant'),
@@ -232,6 +285,30 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
 }
 
 
+GUIDANCE_SPECS: Dict[str, ParamSpec] = {  # the guidance node (docs/guidance.md)
+    'control_period': _ro(float, "guidance period: the autopilots' control period (s)",
+                          0.01, 10.0),
+    'lockstep': _ro(bool, 'sim-time lockstep: step on each odometry instant of the plant'),
+    'law': ParamSpec(str, "guidance law: alos (adaptive LOS, removes a current's offset) or "
+                     'los (plain LOS)'),
+    'lookahead': ParamSpec(float, 'LOS lookahead distance (m)', 0.1, 1000.0),
+    'adaptation_gain': ParamSpec(float, 'ALOS crab-angle adaptation gain (rad/(m s))',
+                                 0.0, 1.0),
+    'switch_distance': ParamSpec(float, 'next leg when the along-track distance left is '
+                                 'below this (m)', 0.0, 1000.0),
+    'dive_angle': ParamSpec(float, 'steepest depth ramp along a leg (rad)', 0.01, 1.5),
+    'max_crab': ParamSpec(float, 'bound of the crab-angle estimate (rad)', 0.01, 1.5),
+    'capture_distance': ParamSpec(float, 'the crab adapts once the cross-track error is '
+                                  'within this (m)', 0.01, 1000.0),
+    'path_speed': ParamSpec(float, 'speed of the legs of a mission/path message (m/s)',
+                            0.0, 5.0),
+    'mission_file': _ro(str, 'mission file (YAML or CSV) flown from the start; empty: wait '
+                        'for mission/path'),
+    'cross_track_warn': ParamSpec(float, '/diagnostics WARN above this cross-track error (m)',
+                                  0.0, 1000.0),
+}
+
+
 def describe(node: str, name: str) -> Optional[ParamSpec]:
     """Return the spec of parameter ``name`` of ``node``, or None if the table lacks it."""
     spec = node_specs(node).get(name)
@@ -246,10 +323,61 @@ def node_specs(node: str) -> Dict[str, ParamSpec]:
     """Return the parameter table of ``node`` (plant_simulator or <axis>_controller)."""
     if node == PLANT_NODE:
         return PLANT_SPECS
+    if node == GUIDANCE_NODE:
+        return GUIDANCE_SPECS
     for axis in AXES:
         if node == node_name(axis):
             return {**_CONTROLLER_SPECS, **_AXIS_SPECS[axis]}
     raise ValueError(f'no parameter table for node {node!r}')
+
+
+def installed_params_file() -> Path:
+    """
+    Return the package's own ``config/auv_mpc.yaml``, found through the ament index.
+
+    ``get_package_share_directory`` over ``AMENT_PREFIX_PATH`` (a colcon or apt
+    install, or a pip install with the variable set); without the variable, the
+    ament index that a pip install writes under ``sys.prefix``; in a source
+    checkout that is not installed, its own ``config/``.
+    """
+    try:
+        share = Path(get_package_share_directory(PACKAGE))
+    except (PackageNotFoundError, EnvironmentError):
+        marker = Path(sys.prefix) / 'share' / 'ament_index' / 'resource_index' / 'packages'
+        if not (marker / PACKAGE).is_file():
+            return default_params_file()
+        share = Path(sys.prefix) / 'share' / PACKAGE
+    return share / 'config' / PARAMS_FILE_NAME
+
+
+def envelope_ranges(params: Mapping[str, Mapping[str, Any]],
+                    node: str) -> Dict[str, Tuple[float, float]]:
+    """
+    Return the accepted range of the parameters of ``node`` that the vehicle bounds.
+
+    Input limits and failsafe commands stay within the actuators of the vehicle
+    file (``plant_simulator.vehicle``: fins +/- ``fin_max``, thrust
+    ``thrust_min`` .. ``thrust_max``); set-point bounds (and the depth limit)
+    within the shipped ``setpoint.max``, the vehicle's rating.  These replace
+    the table's wider ranges, so a params file or ``ros2 param set`` cannot ask
+    a controller for a 0.5 rad rudder or a 500 m dive.
+
+    :param params: the installed params (:func:`~auv_mpc_ros.core.config.load_params`).
+    """
+    if node == PLANT_NODE:
+        return {}
+    limits = actuator_limits(params[PLANT_NODE])
+    axis = node[:-len('_controller')]
+    inputs = (limits.thrust_min, limits.thrust_max) if axis == 'speed' \
+        else (-limits.fin_max, limits.fin_max)
+    ranges = {name: inputs for name in ('limits.input_min', 'limits.input_max',
+                                        'failsafe.command')}
+    rating = params[node].get('setpoint.max')
+    if rating is not None:
+        ranges.update({name: (0.0, float(rating)) for name in ('setpoint.min', 'setpoint.max')})
+    if axis == 'depth':
+        ranges['limits.depth_min'] = (0.0, float(rating))
+    return ranges
 
 
 class ParameterError(ValueError):
@@ -260,15 +388,24 @@ def declare_parameters(node: Node, table_name: str) -> Dict[str, Any]:
     """
     Declare every parameter of ``table_name`` on ``node`` and return the values.
 
-    Defaults come from the installed params file (its ``/**`` block included);
+    Defaults come from the installed params file (:func:`installed_params_file`,
+    its ``/**`` block included); unknown keys in the ``--params-file`` arguments
+    that reach this node are logged as warnings with the nearest known key;
     overrides (``--params-file``, ``-p``, ``parameter_overrides``) are checked
-    by rclpy against the descriptors.  A params-file entry the table does not
+    by rclpy against the descriptors, whose ranges are narrowed to the vehicle
+    (:func:`envelope_ranges`).  A params-file entry the table does not
     describe yet is declared read-only with its type only.  Raises
     :class:`ParameterError` naming the parameter when a value is out of range
     or of the wrong type.
     """
-    defaults = load_params()[table_name]
+    installed = load_params(installed_params_file())
+    defaults = installed[table_name]
+    for path in params_files():
+        for message in unknown_parameters(read_params_file(path), installed,
+                                          node.get_namespace(), path, table_name):
+            node.get_logger().warn(message)
     specs = node_specs(table_name)
+    envelope = envelope_ranges(installed, table_name)
     values = {}
     for name in {**specs, **defaults}:
         if name not in defaults:
@@ -276,6 +413,8 @@ def declare_parameters(node: Node, table_name: str) -> Dict[str, Any]:
                                  'params file')
         spec = describe(table_name, name) or ParamSpec(type(defaults[name]), _UNDESCRIBED,
                                                        read_only=True)
+        if name in envelope:
+            spec = replace(spec, low=envelope[name][0], high=envelope[name][1])
         try:
             values[name] = node.declare_parameter(
                 name, defaults[name], spec.descriptor(name, defaults[name])).value
@@ -329,34 +468,61 @@ def params_files(args: Optional[Sequence[str]] = None) -> List[str]:
     return files
 
 
+def error_line(error: BaseException) -> str:
+    """Return ``error`` as one line, without rcl's ``, at /path/file.c:123`` trail."""
+    text = ' '.join(str(error).split())
+    return re.sub(r',? at [^ ,]+\.c:\d+', '', text)
+
+
+def check_ros_arguments(args: Optional[Sequence[str]] = None) -> None:
+    """
+    Check the params files and the namespace remapping among the ROS arguments.
+
+    What rcl would refuse with a traceback-prone error and log lines of its own
+    is refused here first, with one message (ValueError or OSError naming the
+    file or the namespace).  ``args`` defaults to sys.argv.
+    """
+    args = list(sys.argv if args is None else args)
+    for path in params_files(args):
+        read_params_file(path)
+    for i, arg in enumerate(args[:-1]):
+        rule = args[i + 1]
+        if arg in ('-r', '--remap') and rule.split(':=')[0].rsplit(':', 1)[-1] == '__ns':
+            qos.checked_namespace(rule.split(':=', 1)[-1])
+
+
 def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
     """
     Spin the node ``factory()`` builds until SIGINT / SIGTERM; return the exit code.
 
     The Jazzy pattern (``rclpy.init``, spin, destroy, ``try_shutdown``), plus
-    one line on stderr and exit code 1 when a parameter is invalid.  The
-    signals only set a flag that the spin loop polls: rclpy's default handler
-    would raise KeyboardInterrupt wherever the interpreter happens to be (in a
-    callback, or in a garbage-collected rclpy Task's ``__del__``, which prints
+    one line on stderr and exit code 1 when the ROS arguments (params file,
+    remapping, namespace) or a parameter are invalid.  The signals only set a
+    flag that the spin loop polls: rclpy's default handler would raise
+    KeyboardInterrupt wherever the interpreter happens to be (in a callback,
+    or in a garbage-collected rclpy Task's ``__del__``, which prints
     "Exception ignored ... Traceback") and shut the context down under a
     running callback.
     """
     stop = []
     previous = {signum: signal.signal(signum, lambda *_: stop.append(True))
                 for signum in (signal.SIGINT, signal.SIGTERM)}
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    executor = SingleThreadedExecutor()
-    node = None
+    executor = node = None
     try:
+        check_ros_arguments(args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        executor = SingleThreadedExecutor()
         node = factory()
         executor.add_node(node)
         while not stop and rclpy.ok():
             executor.spin_once(timeout_sec=_STOP_POLL)
-    except ParameterError as error:
-        print(f'{name}: {error}', file=sys.stderr)
+    except (OSError, ValueError, _rclpy.RCLError, InvalidNamespaceException,
+            InvalidNodeNameException) as error:  # ParameterError is a ValueError
+        print(f'{name}: {error_line(error)}', file=sys.stderr)
         return 1
     finally:
-        executor.shutdown()
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
