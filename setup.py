@@ -35,6 +35,7 @@ EXECUTABLES = {
     'auv_mpc_setpoint': 'auv_mpc_ros.setpoint_cli:main',
     'auv_mpc_sim': 'auv_mpc_ros.sim_cli:main',
     'auv_mpc_design': 'auv_mpc_ros.design_cli:main',
+    'auv_mpc_identify': 'auv_mpc_ros.identify_cli:main',
     'guidance': 'auv_mpc_ros.nodes.guidance_node:main',
     'auv_mpc_campaign': 'auv_mpc_ros.campaign.cli:main',
 }
