@@ -94,8 +94,9 @@
       hold_periods: 3.0          # control periods without a valid state before the node holds
                                  # its last command (WARN): a scheduling stall
       stale_periods: 10.0        # ... and before the failsafe (ERROR): a dead plant, 2 s
-      setpoint_wait: 1.0         # s (steady clock) with a state but no set point before the
-                                 # node holds the current output as its set point (WARN)
+      setpoint_wait: 2.0         # s (steady clock) with a state, no set point and no publisher
+                                 # on the set-point topic before the node holds the current
+                                 # output as its set point (WARN)
     setpoint:
       min: 0.0                   # m/s
       max: 2.5                   # m/s
@@ -152,8 +153,9 @@
       hold_periods: 3.0          # control periods without a valid state before the node holds
                                  # its last command (WARN): a scheduling stall
       stale_periods: 10.0        # ... and before the failsafe (ERROR): a dead plant, 2 s
-      setpoint_wait: 1.0         # s (steady clock) with a state but no set point before the
-                                 # node holds the current output as its set point (WARN)
+      setpoint_wait: 2.0         # s (steady clock) with a state, no set point and no publisher
+                                 # on the set-point topic before the node holds the current
+                                 # output as its set point (WARN)
 
 /**/depth_controller:
   ros__parameters:
@@ -212,8 +214,9 @@
       hold_periods: 3.0          # control periods without a valid state before the node holds
                                  # its last command (WARN): a scheduling stall
       stale_periods: 10.0        # ... and before the failsafe (ERROR): a dead plant, 2 s
-      setpoint_wait: 1.0         # s (steady clock) with a state but no set point before the
-                                 # node holds the current output as its set point (WARN)
+      setpoint_wait: 2.0         # s (steady clock) with a state, no set point and no publisher
+                                 # on the set-point topic before the node holds the current
+                                 # output as its set point (WARN)
     envelope:
       abort_pitch: 0.5236        # rad (30 deg): |pitch| above it puts the depth axis in failsafe
       depth_margin: 5.0          # m below setpoint.max (the rating) that also aborts

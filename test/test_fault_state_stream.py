@@ -226,15 +226,30 @@ def test_a_volatile_setpoint_publisher_is_heard_and_counted_once(ros):
 
 def test_without_a_setpoint_the_controller_holds_the_current_output_and_flies(ros):
     probe = Probe(ros)
+    setpoints = probe.setpoints['depth']
+    probe.node.destroy_publisher(setpoints)  # the set-point publisher has gone
     node = ros.add(ControllerNode('depth', namespace=ros.ns, context=ros.context))
     clock = node.get_clock()
     state = VehicleState(u=1.54, down=12.25)
     assert ros.spin(lambda: probe.publish_state(state, clock.now().nanoseconds)
                     or len(probe.commands['depth']) >= 2, timeout=20.0)
     assert node.setpoint == 12.25 and node.setpoint_input.source == 'held'
-    assert probe.logged(node, Log.WARN, 'no set point on ') and probe.logged(
+    assert probe.logged(node, Log.WARN, 'no set point and no publisher on ') and probe.logged(
         node, Log.WARN, 'holding the current depth 12.25')
+    probe.setpoints['depth'] = probe.node.create_publisher(
+        Float64, qos.SETPOINT_TOPICS['depth'], qos.SETPOINT_QOS)
     hold_depth(ros, probe, node, 15.0)  # a set point when it comes wins
+    assert node.setpoint_input.source == 'topic'
+
+
+def test_while_a_setpoint_publisher_is_there_the_controller_waits_for_its_sample(ros):
+    # Across processes a latched set point can take seconds: no held output meanwhile.
+    probe = Probe(ros)
+    node = controller(ros, 'depth', **{'failsafe.setpoint_wait': 0.0})
+    assert ros.spin(lambda: node.count_publishers(node.setpoint_input.topic) >= 1)
+    probe.feed(node, VehicleState(u=1.54, down=3.0), NS)
+    assert node.step() is None and node.setpoint is None
+    hold_depth(ros, probe, node, 8.0)
     assert node.setpoint_input.source == 'topic'
 
 
@@ -293,6 +308,7 @@ def test_a_rejected_setpoint_warning_decays(ros):
 
 def test_a_lockstep_controller_without_a_setpoint_holds_the_output_while_the_plant_waits(ros):
     probe = Probe(ros)
+    probe.node.destroy_publisher(probe.setpoints['depth'])
     node = ros.add(ControllerNode('depth', namespace=ros.ns, context=ros.context,
                                   parameter_overrides=[Parameter('lockstep', value=True)]))
     state = VehicleState(u=1.54, down=7.5)

@@ -317,12 +317,19 @@ class ControllerNode(Node):
         self.failsafe = None
 
     def _hold_output(self) -> bool:
-        """After ``failsafe.setpoint_wait`` with a state and no set point, hold the output."""
+        """
+        Hold the output as set point when none came and nobody is there to send one.
+
+        That is after ``failsafe.setpoint_wait`` s with a state.  While a publisher is
+        on the set-point topic its (latched) sample is on its way: across processes it
+        can take seconds, and a lockstep plant waits for it.
+        """
         first, wait = self.inputs.first_state_steady, self.params['failsafe.setpoint_wait']
-        if first is None or time.monotonic() - first < wait:
+        topic = self.setpoint_input.topic
+        if first is None or time.monotonic() - first < wait or self.count_publishers(topic):
             return False
         self.setpoint_input.hold(getattr(self.state, self._output_field),
-                                 f'no set point on {self.setpoint_input.topic} within {wait} s')
+                                 f'no set point and no publisher on {topic} within {wait} s')
         return True
 
     def _problems(self):

@@ -187,7 +187,8 @@ _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
     'failsafe.hold_periods': ParamSpec(float, 'control periods without a valid state before '
                                        'the last command is held', 1.0, 1000.0),
     'failsafe.setpoint_wait': ParamSpec(float, 'steady seconds with a state but no set point '
-                                        'before the current output is held', 0.0, 3600.0),
+                                        'nor set-point publisher before the current output is '
+                                        'held', 0.0, 3600.0),
     **_STATE_INTEGRITY_SPECS,
     'limits.follow_vehicle': _ro(bool, "limits.input_min/max are the vehicle's actuator "
                                  'limits (plant_simulator.vehicle) when the launcher or '
