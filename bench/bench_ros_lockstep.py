@@ -13,18 +13,25 @@
 # limitations under the License.
 
 """
-How fast the four nodes run in one process in sim-time lockstep (target >= 50x real time).
+How fast the four nodes run in sim-time lockstep: one process (>= 150x) and four (>= 70x).
 
 Usage: ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST python bench/bench_ros_lockstep.py
 [--duration 100] [--repeat 3]``.  Flies the survey scenario's opening (dive to
 30 m) on both plants with :func:`auv_mpc_ros.launcher.fly`, with each in-process
 executor, after one short warm-up run (numba compilation, DDS discovery), and
 prints the best of ``--repeat`` runs (node construction included) next to the
-headless simulator on the same scenario.
+headless simulator on the same scenario.  Then ``auv_mpc_launch --processes``
+once per plant: the real-time factor from its metrics.json (from the first
+logged instant: child start-up excluded) and the log rows it lost.
 """
 
 import argparse
+import json
 import os
+from pathlib import Path
+import subprocess
+import sys
+import tempfile
 import time
 
 from auv_mpc_ros.core.autopilot import node_name
@@ -35,7 +42,9 @@ from auv_mpc_ros.launcher import EXECUTORS, fly
 import rclpy
 from rclpy.context import Context
 
-TARGET = 50.0
+#: Targets (x real time): in one process, and with the nodes as four processes.
+TARGET = 150.0
+TARGET_PROCESSES = 70.0
 
 
 def scenario_period() -> float:
@@ -59,6 +68,20 @@ def ros_wall_time(scenario, steps: int, plant: str, namespace: str, executor: st
     return wall
 
 
+def processes_run(plant: str, duration: float) -> tuple:
+    """Return (x real time, rows lost) of one ``auv_mpc_launch --processes`` run."""
+    with tempfile.TemporaryDirectory() as out:
+        subprocess.run([sys.executable, '-m', 'auv_mpc_ros.launcher', '--processes', '--quiet',
+                        '--plant', plant, '--scenario', 'survey', '--duration', str(duration),
+                        '--namespace', f'/bench_processes_{plant}', '--out', out],
+                       check=True, capture_output=True, timeout=600)
+        report = json.loads((Path(out) / 'metrics.json').read_text()) \
+            if (Path(out) / 'metrics.json').exists() else None
+        table = (Path(out) / 'trajectory.csv').read_text().splitlines()[1:]
+        lost = sum(1 for row in table if row.split(',')[1] == 'nan')
+        return (report['real_time_factor'] if report else float('nan')), lost
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--duration', type=float, default=100.0, help='vehicle seconds')
@@ -77,6 +100,11 @@ def main() -> None:
             verdict = 'ok' if args.duration / wall >= TARGET else f'below {TARGET:.0f}x'
             print(f'{plant:10s} {executor:9s} {wall:6.2f} s {args.duration / wall:11.1f}x '
                   f'{headless.real_time_factor:8.0f}x  ({verdict})')
+    for plant in ('linear', 'remus100'):
+        factor, lost = processes_run(plant, args.duration)
+        verdict = 'ok' if factor >= TARGET_PROCESSES else f'below {TARGET_PROCESSES:.0f}x'
+        print(f'{plant:10s} {"processes":9s} {"":8s} {factor:11.1f}x {"":9s}  ({verdict}; '
+              f'{lost} log rows lost)')
 
 
 if __name__ == '__main__':

@@ -39,7 +39,6 @@
     net_buoyancy: 0.0            # N added to the vehicle file's buoyancy (remus100: neutral,
                                  # 299 N); Prestero's REMUS is +7.0 N (306 N), which needs
                                  # about -8.7 deg of stern plane to fly level at 1.54 m/s
-    diagnostics_period: 1.0      # s of wall time between the plant's /diagnostics statuses
     command_stale_periods: 10.0  # control periods (plant time) without a finite command on an
                                  # actuator's topic, once it has had one, before the plant
                                  # applies the vehicle failsafe below (ERROR): a lost autopilot
@@ -220,6 +219,8 @@
     control_period: 0.2          # s, MPC sample time Ts (Table II) and lockstep period
     lockstep: false              # true: deterministic sim-time lockstep (the launcher's
                                  # default); false: real time, controllers on 5 Hz timers
+    diagnostics_period: 1.0      # s of wall time between two /diagnostics statuses of a node
+                                 # (a controller reports a change of level at once)
     plausibility:                # the states a REMUS 100 can report (core/state_integrity.py);
                                  # a controller rejects a finite state outside them like a NaN
                                  # one (docs/failure_modes.md); the plant does not use them

@@ -37,11 +37,13 @@ from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS
 from auv_mpc_ros.launcher import cli
 from auv_mpc_ros.launcher.processes import child_command, child_params_file
 from auv_mpc_ros.launcher.run import Run
-from auv_mpc_ros.nodes.params import PLANT_NODE
+from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
+from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
 import rclpy
 import rclpy.node
+from std_msgs.msg import Float64MultiArray
 
 _namespaces = itertools.count()
 START = Setpoints(speed=1.54, heading=0.0, depth=0.0)
@@ -259,3 +261,36 @@ def test_processes_give_the_launcher_overrides_precedence(tmp_path):
             node.destroy_node()
     finally:
         rclpy.shutdown(context=context)
+
+
+def test_results_go_on_the_step_topics_and_diagnostics_at_about_1_hz():
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    name = namespace()
+    scenario = launcher.held_scenario(START, TARGET, 20.0)
+    try:
+        nodes, executor = launcher.compose(context, default_params_file(), scenario, True,
+                                           'linear', name, 101)
+        counter = rclpy.node.Node('counter', namespace=name, context=context)
+        steps, statuses = [], []
+        for axis in ('speed', 'steering', 'depth'):
+            counter.create_subscription(Float64MultiArray, f'step/{axis}', steps.append, 1000)
+        counter.create_subscription(DiagnosticArray, '/diagnostics', lambda m: statuses.extend(
+            s for s in m.status if s.name.startswith(name)), 1000)
+        executor.add_node(counter)
+        nodes['counter'] = counter
+        try:
+            wall = time.monotonic()
+            assert spin_until(executor, lambda: nodes['mission'].complete >= 100, 120.0)
+            wall = time.monotonic() - wall
+            spin_until(executor, lambda: False, 0.5)  # what else arrives, arrives now
+        finally:
+            launcher.close(executor, nodes)
+    finally:
+        rclpy.shutdown(context=context)
+    # One per axis and instant, each instant once (the plant went on after row 100).
+    stamps = sorted(round(m.data[0] / 0.2) for m in steps if m.data[0] < 19.9)
+    assert stamps == sorted(list(range(100)) * 3)
+    assert all(len(m.data) == 7 for m in steps)
+    # Three controllers at about 1 Hz of wall time (and one at each change of level).
+    assert len(statuses) <= 3 * (wall + 1.5) + 9, (len(statuses), wall)

@@ -170,6 +170,6 @@ def run_in_process(run: Run, context: Context) -> float:
     try:
         wall_time = spin(run, executor, nodes['mission'], nodes[PLANT_NODE])
     finally:
-        run.finish(nodes['mission'], wall_time)
+        run.finish(nodes['mission'])
         close(executor, nodes)
     return wall_time

@@ -23,9 +23,10 @@ One row per control instant, in the columns of
 from dataclasses import replace
 import functools
 import math
+import time
 from typing import Optional, Sequence, Tuple
 
-from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, node_name
+from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS
 from auv_mpc_ros.core.controller import StepResult, StepStatus
 from auv_mpc_ros.core.frames import wrap_angle
 from auv_mpc_ros.core.scenarios import AxisSchedule, Scenario, Schedule, SETPOINT_NAMES
@@ -36,15 +37,12 @@ from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
 from auv_mpc_ros.nodes.conversions import NANOSECONDS
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
-from diagnostic_msgs.msg import DiagnosticArray
+from auv_mpc_ros.nodes.step_result import step_values
 from nav_msgs.msg import Odometry
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
-
-#: The mission's /diagnostics subscription: deep, three controllers report each instant.
-_DIAGNOSTICS_LOG_QOS = qos.reliable(100)
+from std_msgs.msg import Float64, Float64MultiArray
 
 
 def held_scenario(initial: Setpoints, setpoints: Setpoints, duration: float) -> Scenario:
@@ -76,9 +74,9 @@ class Mission(Node):
     k - 1 from the nodes themselves and publishes the set points of t_k before
     the state of t_k goes out.  Otherwise (``from_topics``) the log is read
     from the topics: the measured state only (``state`` = ``measured``); in
-    lockstep the commands and results from /diagnostics (stamped with their
-    instant) and the set points of t_(k+1) go out once the three statuses of
-    t_k are in, just before the plant integrates (so, across processes, a
+    lockstep the commands and results from the controllers' ``step/<axis>``
+    topics (stamped with their instant) and the set points of t_(k+1) go out
+    once the three results of t_k are in, just before the plant integrates (so, across processes, a
     set-point change may reach the controllers one period late); in real time
     the latest commands and :meth:`publish_setpoints` is called by the
     launcher with the elapsed time.
@@ -111,23 +109,21 @@ class Mission(Node):
         self.rows = 0           # rows opened
         self.complete = 0       # rows fully logged
         self.final_state: Optional[np.ndarray] = None
+        self._first_row_wall: Optional[float] = None
         self._odom_stamp = self._actuator_stamp = -1
         self._first_stamp: Optional[int] = None
         self._actuators = (0.0, 0.0, 0.0)
         if from_topics:
-            self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom, qos.STATE_QOS)
+            self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom, qos.LOG_QOS)
             self.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
-                                     qos.STATE_QOS)
-            if not lockstep:
-                for j, axis in enumerate(AXES):
+                                     qos.LOG_QOS)
+            for j, axis in enumerate(AXES):
+                if not lockstep:
                     self.create_subscription(
                         Float64, qos.COMMAND_TOPICS[axis],
                         functools.partial(self._on_command, j), qos.COMMAND_QOS)
-            self.create_subscription(DiagnosticArray, qos.DIAGNOSTICS_TOPIC,
-                                     self._on_diagnostics, _DIAGNOSTICS_LOG_QOS)
-        # /diagnostics is global: only the controllers of this namespace count.
-        prefix = self.get_namespace().rstrip('/')
-        self._axis_of = {f'{prefix}/{node_name(axis)}': j for j, axis in enumerate(AXES)}
+                self.create_subscription(Float64MultiArray, qos.STEP_TOPICS[axis],
+                                         functools.partial(self._on_step, j), qos.LOG_QOS)
         self.publish_setpoints(0.0)
 
     def publish_setpoints(self, t: float) -> None:
@@ -182,6 +178,8 @@ class Mission(Node):
             self._answered = np.concatenate([self._answered, np.zeros_like(self._answered)])
             self._time = np.arange(2 * self._time.shape[0]) * self.control_period
         self._time[row] = row * self.control_period if t is None else t
+        if self._first_row_wall is None:
+            self._first_row_wall = time.monotonic()
         self._log['setpoints'][row] = [getattr(self._published, name)
                                        for name in SETPOINT_NAMES]
         self.rows = max(self.rows, row + 1)
@@ -236,35 +234,35 @@ class Mission(Node):
         if self.rows > 0:  # real time: the latest command of each axis
             self._log['commands'][self.rows - 1, j] = message.data
 
-    def _on_diagnostics(self, message: DiagnosticArray) -> None:
+    def _on_step(self, j: int, message: Float64MultiArray) -> None:
+        try:
+            values = step_values(message)
+            status = StepStatus(int(values['status']))
+        except ValueError:
+            return
         row = self.rows - 1
         if self.lockstep:  # the stamp is the instant's
-            row = round(conversions.nanoseconds(message.header.stamp) / NANOSECONDS
-                        / self.control_period)
+            row = round(values['stamp'] / self.control_period)
         if not 0 <= row < self.rows:
             return
-        for status in message.status:
-            j = self._axis_of.get(status.name)
-            values = {value.key: value.value for value in status.values}
-            if j is None or 'status' not in values:
-                continue
-            result = StepResult(
-                input=float(values['command']), status=StepStatus[values['status']],
-                active_constraints=int(values['active_constraints']),
-                solve_time=float(values['solve_time_ms']) * 1e-3, slack=float(values['slack']))
-            self._record_result(row, j, result)
-            # The set point the controller flew with, also one from another publisher
-            # (e.g. auv_mpc_setpoint), not just the one this mission sent.
-            try:
-                self._log['setpoints'][row, j] = float(values.get('setpoint', 'nan'))
-            except ValueError:
-                pass
-            if self.lockstep:  # the command of the instant, exactly (repr in the status)
-                self._log['commands'][row, j] = result.input
-                answered = self._answered[row]
-                answered[j] = True
-                if answered.all():  # the plant is about to start t_(k+1)
-                    self.publish_setpoints((row + 1) * self.control_period)
+        result = StepResult(input=values['command'], status=status,
+                            active_constraints=int(values['active_constraints']),
+                            solve_time=values['solve_time'], slack=values['slack'])
+        self._record_result(row, j, result)
+        # The set point the controller flew with, also one from another publisher
+        # (e.g. auv_mpc_setpoint), not just the one this mission sent.
+        if math.isfinite(values['setpoint']):
+            self._log['setpoints'][row, j] = values['setpoint']
+        if self.lockstep:  # the command of the instant, exactly
+            self._log['commands'][row, j] = result.input
+            answered = self._answered[row]
+            answered[j] = True
+            if answered.all():  # the plant is about to start t_(k+1)
+                self.publish_setpoints((row + 1) * self.control_period)
+
+    def flown_wall_time(self) -> float:
+        """Return the wall seconds since the first row (0 before it): the run without start-up."""
+        return 0.0 if self._first_row_wall is None else time.monotonic() - self._first_row_wall
 
     def latest(self) -> Optional[Tuple[float, np.ndarray, np.ndarray]]:
         """Return (time s, measured state, set points) of the newest row, None before the first."""

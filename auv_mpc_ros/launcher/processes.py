@@ -116,7 +116,7 @@ def run_processes(run: Run, context: Context) -> float:
             wall_time = spin(run, executor, mission)
         finally:
             stop_children(children)  # before the params file goes
-            run.finish(mission, wall_time)
+            run.finish(mission)
             executor.shutdown()
             mission.destroy_node()
             if recorder is not None:

@@ -141,15 +141,20 @@ class Run:
         self._next_status = now + STATUS_PERIOD
         print('\r' + status_line(*latest), end='', file=sys.stderr, flush=True)
 
-    def finish(self, mission: Mission, wall_time: float) -> None:
-        """Write trajectory.csv, the plots and metrics.json to ``--out`` (if given)."""
+    def finish(self, mission: Mission) -> None:
+        """
+        Write trajectory.csv, the plots and metrics.json to ``--out`` (if given).
+
+        The wall time recorded (and the real-time factor) counts from the first
+        logged instant: node start-up (imports, discovery) is not flying.
+        """
         if not self.args.quiet:
             print(file=sys.stderr)
         rows = mission.complete if self.steps is None else min(mission.complete, self.steps)
         if self.args.out is None or rows == 0:
             return
         trajectory = mission.trajectory(self.plant, self.params[PLANT_NODE]['integration_step'],
-                                        wall_time, rows)
+                                        mission.flown_wall_time(), rows)
         self.args.out.mkdir(parents=True, exist_ok=True)
         limits = params_limits(self.params)
         write_csv(trajectory, self.args.out / 'trajectory.csv')

@@ -57,12 +57,13 @@ from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, run_nod
     watch_parameters
 from auv_mpc_ros.nodes.setpoint_input import REPORT_PERIOD, SetpointInput
 from auv_mpc_ros.nodes.state_input import StateInput
+from auv_mpc_ros.nodes.step_result import step_message
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType, JumpThreshold, TimeJump
 from rclpy.duration import Duration
 from rclpy.node import Node
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Float64MultiArray
 
 _WARN_PERIOD = REPORT_PERIOD  # s between repeated warnings
 _GRAPH_PERIOD = 1.0  # steady s between two looks at the publishers of the input topics
@@ -148,6 +149,10 @@ class ControllerNode(Node):
             Float64, qos.COMMAND_TOPICS[axis], qos.COMMAND_QOS)
         self._diagnostics_publisher = self.create_publisher(
             DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
+        self._step_publisher = self.create_publisher(
+            Float64MultiArray, qos.STEP_TOPICS[axis], qos.STEP_QOS)
+        self._last_report = (None, -math.inf)  # (level, message), wall time of /diagnostics
+        self._throttle_diagnostics = False
         self.timer = None if self.lockstep else self.create_timer(
             self.control_period, self._guarded_step)
         self.create_timer(_GRAPH_PERIOD, self.check_graph,
@@ -328,6 +333,17 @@ class ControllerNode(Node):
 
     def _publish_diagnostics(self, level: bytes, message: str,
                              result: Optional[StepResult] = None, age: float = math.nan) -> None:
+        # The step result goes out every step; /diagnostics of the periodic steps every
+        # diagnostics_period s, or at once when the level or the message changes.
+        if result is not None:
+            self._step_publisher.publish(step_message(
+                self.inputs.stamp if self.lockstep else self.get_clock().now().nanoseconds,
+                result, self.setpoint))
+        now = time.monotonic()
+        if self._throttle_diagnostics and (level, message) == self._last_report[0] \
+                and now - self._last_report[1] < self.params['diagnostics_period']:
+            return
+        self._last_report = ((level, message), now)
         values: Dict[str, str] = {
             'axis': self.axis,
             'setpoint': f'{self.setpoint}',
@@ -358,12 +374,15 @@ class ControllerNode(Node):
         self._diagnostics_publisher.publish(array)
 
     def _guarded_step(self) -> None:
+        self._throttle_diagnostics = True  # the periodic steps; a direct step() always reports
         try:
             self.step()
         except Exception as error:  # noqa: B902 - a callback must never raise
             self.get_logger().error(f'control step failed: {error!r}',
                                     throttle_duration_sec=_WARN_PERIOD)
             self._publish_diagnostics(DiagnosticStatus.ERROR, f'control step failed: {error}')
+        finally:
+            self._throttle_diagnostics = False
 
     def _restart(self, why: str) -> None:
         # A restarted plant: start over, bumplessly from the actuator of the new state.

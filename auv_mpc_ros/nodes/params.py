@@ -125,7 +125,12 @@ _STATE_INTEGRITY_SPECS: Dict[str, ParamSpec] = {
                                                 'controller resets (s)', 0.0, 3600.0),
 }
 
+_DIAGNOSTICS_PERIOD = _ro(
+    float, 'wall time between two /diagnostics statuses (s); a controller reports a change '
+    'of level at once', 0.01, 3600.0)
+
 PLANT_SPECS: Dict[str, ParamSpec] = {
+    'diagnostics_period': _DIAGNOSTICS_PERIOD,
     'plant': _ro(str, 'plant model: linear (the paper decoupled models) or remus100 (6-DOF)'),
     'integration_step': _ro(float, 'fixed integration step (s)', 1e-4, 0.2),
     'publish_rate': _ro(float, 'odometry rate in real-time mode (Hz)', 0.1, 1000.0),
@@ -154,8 +159,6 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
                             'instant before advancing without them (s)', 0.01, 3600.0),
     'lockstep_axes': _ro(list, 'lockstep: axes whose command the plant waits for at each '
                          'instant (speed, steering, depth)'),
-    'diagnostics_period': _ro(float, 'wall time between two /diagnostics statuses of the '
-                              'plant (s)', 0.01, 3600.0),
     'command_stale_periods': ParamSpec(float, 'control periods without a command on an '
                                        'actuator before the vehicle failsafe', 1.0, 1e6),
     'vehicle_failsafe.thrust': ParamSpec(float, 'thrust of the vehicle failsafe (N)',
@@ -168,6 +171,7 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
 }
 
 _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
+    'diagnostics_period': _DIAGNOSTICS_PERIOD,
     'control_period': _ro(float, 'MPC sample time Ts and timer period (s)', 0.01, 10.0),
     'model.actuator_time_constant': _ro(float, 'actuator lag in the MPC model (s); 0 = none',
                                         0.0, 10.0),

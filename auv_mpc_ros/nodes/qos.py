@@ -40,6 +40,8 @@ SETPOINT_AXES = {SETPOINT_FIELDS[axis]: axis for axis in AXES}
 SETPOINT_TOPICS = {axis: f'setpoint/{SETPOINT_FIELDS[axis]}' for axis in AXES}
 #: Command topic per axis: cmd/thrust, cmd/rudder, cmd/stern_plane.
 COMMAND_TOPICS = {axis: f'cmd/{COMMAND_FIELDS[axis]}' for axis in AXES}
+#: Per-step controller results per axis (:mod:`auv_mpc_ros.nodes.step_result`).
+STEP_TOPICS = {axis: f'step/{axis}' for axis in AXES}
 
 
 def checked_namespace(namespace: str) -> str:
@@ -76,3 +78,7 @@ COMMAND_QOS = reliable(1)
 CLOCK_QOS = reliable(1)
 #: /diagnostics, as diagnostic_updater publishes it.
 DIAGNOSTICS_QOS = reliable(10)
+#: Step results: reliable, every one matters to a logger.
+STEP_QOS = reliable(100)
+#: A logger's subscriptions: deep enough that a busy executor loses nothing in lockstep.
+LOG_QOS = reliable(1000)
