@@ -22,15 +22,15 @@ serialises).  Two sources: :class:`BagRecorder`, a node that records the AUV
 topics of a namespace as they go by (the launcher's ``--bag``), and
 :func:`write_trajectory_bag`, which turns a headless run into the messages the
 nodes would have published (``auv_mpc_sim --bag``).  Bag times are sim time in
-lockstep and headless runs, so a bag replays at real speed (a recorded lockstep
-message carries the latest /clock, at most one control period before its stamp);
-wall time otherwise.
+lockstep and headless runs, so a bag replays at real speed (a recorded message
+with a header at its stamp, one without at the latest /clock); wall time otherwise.
 """
 
 import functools
 import os
 from pathlib import Path
 import shutil
+import struct
 from typing import Dict, Iterator, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES
@@ -105,6 +105,18 @@ class BagFile:
         self._writer.close()
 
 
+def header_stamp(data: bytes) -> int:
+    """
+    Return the stamp (ns) of a CDR-serialised message that starts with a std_msgs/Header.
+
+    After the 4-byte encapsulation header come the stamp's int32 sec and uint32
+    nanosec, in the byte order the encapsulation names (0x0001: little endian).
+    """
+    order = '<' if data[1] == 1 else '>'
+    sec, nanosec = struct.unpack_from(f'{order}iI', data, 4)
+    return sec * conversions.NANOSECONDS + nanosec
+
+
 class BagRecorder(Node):
     """
     Records the AUV topics of a namespace into a :class:`BagFile`, as ``ros2 bag record``.
@@ -124,14 +136,23 @@ class BagRecorder(Node):
         self.bag = BagFile(folder, {topic: kind for topic, (kind, _) in topics.items()})
         self._sim_time = sim_time
         self._now = 0
+        #: Topics whose messages start with a std_msgs/Header: their stamp is the bag time.
+        self._stamped = {topic for topic, (kind, _) in topics.items()
+                         if kind in (Odometry, JointState, DiagnosticArray)}
         for topic, (kind, profile) in topics.items():
             self.create_subscription(kind, topic, functools.partial(self._on_message, topic),
                                      profile, raw=True)
 
     def _on_message(self, topic: str, data: bytes) -> None:
-        if topic == qos.CLOCK_TOPIC and self._sim_time:
-            self._now = conversions.nanoseconds(deserialize_message(data, Clock).clock)
-        stamp = self._now if self._sim_time else self.get_clock().now().nanoseconds
+        if not self._sim_time:
+            self.bag.write(topic, self.get_clock().now().nanoseconds, data)
+            return
+        if topic in self._stamped:
+            stamp = header_stamp(data)
+        else:
+            if topic == qos.CLOCK_TOPIC:
+                self._now = conversions.nanoseconds(deserialize_message(data, Clock).clock)
+            stamp = self._now
         self.bag.write(topic, stamp, data)
 
     def destroy_node(self) -> None:

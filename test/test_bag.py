@@ -97,7 +97,6 @@ def test_the_launcher_records_the_topics(tmp_path, mode):
               for _, message in topics[f'{namespace}/odom']}
     assert len(stamps) >= 20  # every lockstep instant of the 4 s run
     assert topics[f'{namespace}/setpoint/depth'][-1][1].data == 5.0
-    # Lockstep bags run on sim time (the latest /clock): within a period of the stamps.
-    lags = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec - t
-            for t, m in topics[f'{namespace}/odom']]
-    assert 0 <= min(lags) and max(lags) <= 200_000_000, lags
+    # Lockstep bags run on sim time: a message with a header at its stamp.
+    assert all(t == m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+               for t, m in topics[f'{namespace}/odom'])

@@ -24,7 +24,7 @@ from dataclasses import replace
 import functools
 import math
 import time
-from typing import Optional, Sequence, Tuple
+from typing import Dict, Optional, Sequence, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS
 from auv_mpc_ros.core.controller import StepResult, StepStatus
@@ -110,9 +110,10 @@ class Mission(Node):
         self.complete = 0       # rows fully logged
         self.final_state: Optional[np.ndarray] = None
         self._first_row_wall: Optional[float] = None
-        self._odom_stamp = self._actuator_stamp = -1
+        self._odom_stamp = -1
         self._first_stamp: Optional[int] = None
-        self._actuators = (0.0, 0.0, 0.0)
+        self._odom_by_stamp: Dict[int, np.ndarray] = {}
+        self._actuators_by_stamp: Dict[int, tuple] = {}
         if from_topics:
             self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom, qos.LOG_QOS)
             self.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
@@ -209,26 +210,36 @@ class Mission(Node):
             row = self._open_row(self.rows, elapsed)
             self._log['commands'][row] = self._log['commands'][row - 1] if row else math.nan
             self.complete = row
-        self._odom_state = state.to_array()
-        self._complete_measured()
+        self._odom_by_stamp[stamp] = state.to_array()
+        self._complete_measured(stamp)
 
     def _on_actuators(self, message: JointState) -> None:
         try:
-            self._actuators = conversions.actuator_values(message)
+            actuators = conversions.actuator_values(message)
         except ValueError:
             return
-        self._actuator_stamp = conversions.nanoseconds(message.header.stamp)
-        self._complete_measured()
+        stamp = conversions.nanoseconds(message.header.stamp)
+        self._actuators_by_stamp[stamp] = actuators
+        self._complete_measured(stamp)
 
-    def _complete_measured(self) -> None:
-        if self.rows == 0 or (self.lockstep and self._odom_stamp != self._actuator_stamp):
+    def _complete_measured(self, stamp: int) -> None:
+        # The two halves of an instant may come in either order, and (with a backlog)
+        # after the odometry of the next one: they are paired by stamp.
+        if stamp not in self._odom_by_stamp or stamp not in self._actuators_by_stamp:
             return
-        values = self._odom_state.copy()
-        for name, value in zip(('rudder', 'stern_plane', 'thrust'), self._actuators):
+        values = self._odom_by_stamp.pop(stamp)
+        actuators = self._actuators_by_stamp.pop(stamp)
+        for name, value in zip(('rudder', 'stern_plane', 'thrust'), actuators):
             values[STATE_FIELDS.index(name)] = value
-        row = self.rows - 1
+        row = round(stamp / NANOSECONDS / self.control_period) if self.lockstep \
+            else self.rows - 1
+        if not 0 <= row < self.rows:
+            return
         self._log['measured'][row] = self._log['state'][row] = values
         self.final_state = values
+        if not self.lockstep:  # real time: one state per row, the others are not logged
+            self._odom_by_stamp.clear()
+            self._actuators_by_stamp.clear()
 
     def _on_command(self, j: int, message: Float64) -> None:
         if self.rows > 0:  # real time: the latest command of each axis

@@ -35,6 +35,7 @@ from auv_mpc_ros.launcher.run import Run, spin
 from auv_mpc_ros.nodes.params import PLANT_NODE
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
 import yaml
 
 #: Seconds a child process gets to exit after SIGINT before it is killed.
@@ -60,6 +61,9 @@ def child_params_file(run: Run, folder: Path) -> Path:
     overrides = node_overrides(run.scenario, run.args.sim_time, run.params_file, run.plant,
                                run.args.namespace)
     document = {}
+    # The plant starts the lockstep once the controllers, the mission (and a recorder) read.
+    overrides[PLANT_NODE].append(Parameter('lockstep_subscribers', value=len(AXES) + 1 + (
+        run.args.bag is not None)))
     for name in CHILD_COMMANDS:
         values = resolve(sections, full_name(name, run.args.namespace))
         values.update((p.name, p.value) for p in overrides[name])

@@ -157,6 +157,8 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
                           "must equal the controllers' control_period", 0.01, 10.0),
     'lockstep_timeout': _ro(float, 'lockstep: wall time to wait for the commands of an '
                             'instant before advancing without them (s)', 0.01, 3600.0),
+    'lockstep_subscribers': _ro(int, 'lockstep: odom subscriptions to wait for before the '
+                                'first instant', 0, 1000),
     'lockstep_axes': _ro(list, 'lockstep: axes whose command the plant waits for at each '
                          'instant (speed, steering, depth)'),
     'command_stale_periods': ParamSpec(float, 'control periods without a command on an '

@@ -310,7 +310,10 @@ class PlantSimulator(Node):
 
     def _on_watchdog(self) -> None:
         if not self._started:
-            # The first instant waits for the first tick, after the hooks have been added.
+            # The first instant waits for the first tick, after the hooks have been added,
+            # and for lockstep_subscribers readers of odom (a logger in another process).
+            if self._odom_publisher.get_subscription_count() < self.params['lockstep_subscribers']:
+                return
             self._started = True
             self._start_instant()
             return
