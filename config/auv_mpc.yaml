@@ -15,6 +15,8 @@
     lockstep_timeout: 10.0       # s of wall time the plant waits for the commands of an
                                  # instant before it advances with the held ones
     lockstep_axes: [speed, steering, depth]  # controllers the plant waits for
+    lockstep_subscribers: 0      # odom readers to wait for before the first instant (the
+                                 # launcher's --processes: its mission and the controllers)
     plant: remus100              # linear (the paper's decoupled models) | remus100 (6-DOF)
     integration_step: 0.01       # s, fixed-step RK4 (remus100) / exact ZOH step (linear)
     publish_rate: 50.0           # Hz, odom in real-time mode
@@ -39,7 +41,6 @@
     net_buoyancy: 0.0            # N added to the vehicle file's buoyancy (remus100: neutral,
                                  # 299 N); Prestero's REMUS is +7.0 N (306 N), which needs
                                  # about -8.7 deg of stern plane to fly level at 1.54 m/s
-    diagnostics_period: 1.0      # s of wall time between the plant's /diagnostics statuses
     command_stale_periods: 10.0  # control periods (plant time) without a finite command on an
                                  # actuator's topic, once it has had one, before the plant
                                  # applies the vehicle failsafe below (ERROR): a lost autopilot
@@ -244,6 +245,8 @@
     control_period: 0.2          # s, MPC sample time Ts (Table II) and lockstep period
     lockstep: false              # true: deterministic sim-time lockstep (the launcher's
                                  # default); false: real time, controllers on 5 Hz timers
+    diagnostics_period: 1.0      # s of wall time between two /diagnostics statuses of a node
+                                 # (a controller reports a change of level at once)
     plausibility:                # the states a REMUS 100 can report (core/state_integrity.py);
                                  # a controller rejects a finite state outside them like a NaN
                                  # one (docs/failure_modes.md); the plant does not use them

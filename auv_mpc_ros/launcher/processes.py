@@ -36,6 +36,7 @@ from auv_mpc_ros.launcher.survey import add_guidance
 from auv_mpc_ros.nodes.params import PLANT_NODE
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
 import yaml
 
 #: Seconds a child process gets to exit after SIGINT before it is killed.
@@ -61,6 +62,9 @@ def child_params_file(run: Run, folder: Path) -> Path:
     overrides = node_overrides(run.scenario, run.args.sim_time, run.params_file, run.plant,
                                run.args.namespace)
     document = {}
+    # The plant starts the lockstep once the controllers, the mission (and a recorder) read.
+    overrides[PLANT_NODE].append(Parameter('lockstep_subscribers', value=len(AXES) + 1 + (
+        run.args.bag is not None)))
     for name in CHILD_COMMANDS:
         values = resolve(sections, full_name(name, run.args.namespace))
         values.update((p.name, p.value) for p in overrides[name])
@@ -121,7 +125,7 @@ def run_processes(run: Run, context: Context) -> float:
             wall_time = spin(run, executor, mission)
         finally:
             stop_children(children)  # before the params file goes
-            run.finish(mission, wall_time)
+            run.finish(mission)
             executor.shutdown()
             for node in nodes.values():
                 node.destroy_node()
