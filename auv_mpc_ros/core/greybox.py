@@ -128,13 +128,16 @@ def fit_actuator(position: np.ndarray, commands: np.ndarray,
     Each sample is predicted from the measured position one sample before;
     returns (tau, rate) by :func:`scipy.optimize.least_squares`.
     """
-    def residuals(parameters):
-        return actuator_path(position[:-1], commands[:-1], parameters[0], parameters[1],
+    def residuals(logs):
+        tau, rate = np.exp(logs)
+        return actuator_path(position[:-1], commands[:-1], tau, rate,
                              sample_time)[:, -1] - position[1:]
 
-    result = least_squares(residuals, [0.1, 1.0], bounds=([1e-3, 1e-3], [5.0, 100.0]),
-                           x_scale='jac')
-    return float(result.x[0]), float(result.x[1])
+    # In logarithms: a servo much faster than the sample leaves almost no gradient in tau.
+    guess = np.log([min(max(thrust_lag(position, commands, sample_time), 2e-3), 4.0), 1.0])
+    result = least_squares(residuals, guess, bounds=(np.log([1e-3, 1e-3]), np.log([5.0, 100.0])))
+    tau, rate = np.exp(result.x)
+    return float(tau), float(rate)
 
 
 def actuator_path(start: np.ndarray, commands: np.ndarray, tau: float, rate: float,

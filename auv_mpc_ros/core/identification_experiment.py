@@ -168,8 +168,9 @@ def required_columns(axes: Sequence[str] = AXES) -> List[str]:
     columns = []
     for axis in axes:
         structure = STRUCTURES[axis]
-        columns += [f'measured_{name}'
-                    for name in structure.fields + (structure.actuator,) + structure.coupling]
+        names = structure.fields + (structure.actuator,) + tuple(
+            name.split('|')[0] for name in structure.coupling)
+        columns += [f'measured_{name}' for name in names]
         columns.append(f'command_{COMMAND_FIELDS[axis]}')
     return ['time', 'measured_u'] + [c for c in dict.fromkeys(columns) if c != 'measured_u']
 

@@ -1,0 +1,138 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Identification: experiment, grey-box fit, bad data, the CLI and model.source identified."""
+
+from dataclasses import replace
+import math
+
+from auv_mpc_ros import identify_cli
+from auv_mpc_ros.core.autopilot import Autopilot, match_plant
+from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.identification import identify, IdentificationError, Segment
+from auv_mpc_ros.core.identification_experiment import (
+    Excitation, run_experiment, segments_from_csv)
+from auv_mpc_ros.core.plants import make_plant
+from auv_mpc_ros.core.plotting import write_csv
+from auv_mpc_ros.core.remus100 import linearise
+from auv_mpc_ros.core.report import design_report
+from auv_mpc_ros.core.simulation import run_scenario
+import numpy as np
+import pytest
+
+PARAMS = load_params()
+
+
+def _experiment(axes, duration=150.0, excitation=None):
+    plant = make_plant(PARAMS['plant_simulator'])
+    autopilot = Autopilot.from_params(match_plant(PARAMS, 'remus100'))
+    excitation = excitation or Excitation(duration=duration)
+    return plant, run_experiment(plant, autopilot, [1.54], axes, excitation=excitation)
+
+
+@pytest.fixture(scope='module')
+def fin_fits():
+    plant, segments = _experiment(('steering', 'depth'))
+    return plant, segments, identify(segments)
+
+
+def test_speed_fit_recovers_the_surge_model_and_thrust_lag():
+    _, segments = _experiment(('speed',), duration=200.0)
+    fit = identify(segments)['speed'][1.54]
+    # remus100: u' = -2 X_uu U / (m - X_u') u + (1 - t_p) / (m - X_u') T, thrust lag 0.5 s.
+    assert fit.model.A[0, 0] == pytest.approx(-2 * 1.62 * 1.54 / 31.41, rel=0.03)
+    assert fit.model.B[0, 0] == pytest.approx(0.9 / 31.41, rel=0.03)
+    assert fit.actuator_time_constant == pytest.approx(0.5, rel=0.05)
+    assert fit.output_fit >= 95.0
+
+
+def test_fin_fits_predict_held_out_data_and_find_the_fin_gains(fin_fits):
+    plant, _, fits = fin_fits
+    linear = linearise(plant, 1.54)
+    for axis in ('steering', 'depth'):
+        fit = fits[axis][1.54]
+        assert fit.output_fit >= 95.0, (axis, fit.fit)
+        np.testing.assert_allclose(fit.model.B, linear[axis].B, rtol=0.1, atol=1e-9)
+        assert fit.actuator_time_constant == pytest.approx(0.1, rel=0.1)  # the fin servo
+        assert set(fit.intervals) >= {'A[1,1]', 'B[2]'}
+    # The depth model is unstable as remus100's (the Munk moment).
+    assert max(fits['depth'][1.54].poles.real) > 0.0
+
+
+def test_bad_data_gives_one_clear_error(fin_fits):
+    _, segments, _ = fin_fits
+    good = segments[0]
+    broken = good.states.copy()
+    broken[40, 7] = math.nan
+    with pytest.raises(IdentificationError, match='non-finite state value at sample 40'):
+        Segment(good.axis, good.speed, good.sample_time, broken, good.commands)
+    constant = replace(good, commands=np.full_like(good.commands, 0.01))
+    with pytest.raises(IdentificationError, match='no excitation'):
+        identify([constant])
+    short = replace(good, states=good.states[:60], commands=good.commands[:60])
+    with pytest.raises(IdentificationError, match='too short'):
+        identify([short])
+    with pytest.raises(IdentificationError, match='no data'):
+        identify([])
+
+
+def test_experiment_leaving_the_envelope_aborts():
+    wild = Excitation(duration=60.0, setpoint_amplitude={'speed': 0.1, 'steering': 0.26,
+                                                         'depth': 8.0})
+    with pytest.raises(IdentificationError, match='experiment aborted .*depth'):
+        _experiment(('depth',), excitation=wild)
+
+
+def test_recorded_csv_becomes_segments(tmp_path):
+    trajectory = run_scenario('paper-heading-step', duration=20.0)
+    path = write_csv(trajectory, tmp_path / 'trajectory.csv')
+    segments = segments_from_csv(path)
+    assert [s.axis for s in segments] == ['speed', 'steering', 'depth']
+    assert segments[0].sample_time == pytest.approx(0.2)
+    assert segments[1].speed == pytest.approx(1.54, abs=0.05)
+    np.testing.assert_array_equal(segments[1].commands, trajectory.command('steering'))
+    bad = tmp_path / 'bad.csv'
+    bad.write_text('time,measured_u\n0.0,1.5\n0.2,1.5\n0.4,1.5\n')
+    with pytest.raises(IdentificationError, match='missing column'):
+        segments_from_csv(bad)
+
+
+def test_cli_writes_a_params_file_the_autopilot_flies_with(tmp_path, capsys):
+    out = tmp_path / 'identified'
+    code = identify_cli.main(['--axes', 'steering', '--speeds', '1.54', '--duration', '120',
+                              '--out', str(out)])
+    assert code == 0
+    assert 'steering at 1.54 m/s' in capsys.readouterr().out
+    for name in ('identified_models.yaml', 'identified_params.yaml', 'report.txt',
+                 'report.json', 'steering.png'):
+        assert (out / name).is_file(), name
+    params = load_params(out / 'identified_params.yaml')
+    steering = params['steering_controller']
+    assert steering['model.source'] == 'identified'
+    assert match_plant(params, 'remus100')['steering_controller']['model.source'] == 'identified'
+    autopilot = Autopilot.from_params(match_plant(params, 'remus100'))
+    model = autopilot.controllers['steering'].controller.model
+    assert 'identified at 1.54' in model.description
+    assert design_report(params)['steering']['discrete']['stable']
+
+
+def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
+    out = tmp_path / 'never'
+    assert identify_cli.main(['--csv', str(tmp_path / 'missing.csv'), '--out', str(out)]) == 1
+    error = capsys.readouterr().err
+    assert error.startswith('auv_mpc_identify: error:') and error.count('\n') == 1
+    assert not out.exists()
+    assert identify_cli.main(['--vehicle', 'no-such-vehicle', '--out', str(out)]) == 1
+    assert 'no-such-vehicle' in capsys.readouterr().err
+    assert not out.exists()
