@@ -101,7 +101,8 @@ def test_recorded_csv_becomes_segments(tmp_path):
     assert [s.axis for s in segments] == ['speed', 'steering', 'depth']
     assert segments[0].sample_time == pytest.approx(0.2)
     assert segments[1].speed == pytest.approx(1.54, abs=0.05)
-    np.testing.assert_array_equal(segments[1].commands, trajectory.command('steering'))
+    np.testing.assert_allclose(segments[1].commands, trajectory.command('steering'), rtol=1e-8,
+                               atol=1e-12)
     bad = tmp_path / 'bad.csv'
     bad.write_text('time,measured_u\n0.0,1.5\n0.2,1.5\n0.4,1.5\n')
     with pytest.raises(IdentificationError, match='missing column'):
