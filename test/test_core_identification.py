@@ -20,7 +20,7 @@ import math
 from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.identification import identify, IdentificationError, Segment
+from auv_mpc_ros.core.identification import IdentificationError, identify, Segment
 from auv_mpc_ros.core.identification_experiment import (
     Excitation, run_experiment, segments_from_csv)
 from auv_mpc_ros.core.plants import make_plant
