@@ -89,7 +89,7 @@ class Envelope:
 
     pitch_max: float = math.radians(20.0)
     depth_band: float = 10.0
-    heading_band: float = math.radians(45.0)
+    heading_band: float = math.radians(90.0)
     speed_band: float = 0.6
 
     def violation(self, state, setpoints: Setpoints) -> str:
