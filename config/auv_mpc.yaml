@@ -63,6 +63,7 @@
       disturbance_std: 0.3       # N per sample: the thrust needed changes fast in a dive
       measurement_std:           # sensor noise of each model state
         u: 0.01                    # m/s
+        thrust: 0.05               # N (thrust feedback; a state when actuator_time_constant > 0)
     controller:
       kind: mpc                  # mpc (the Laguerre MPC) | classical (PID autopilot below)
     mpc:
@@ -76,6 +77,8 @@
     continuous:
       laguerre_pole: 1.0         # 1/s, continuous Laguerre pole p (design report)
       prediction_time: 10.0      # s, Tp (= 50 x 0.2 s)
+      input_constraint_samples: 5  # mpc.form continuous: input/rate limits on the first
+                                 # 5 samples of the plan (state limits: all of Tp)
     classical:                   # controller.kind classical (core/classical.py): speed PI
       bandwidth: 0.5             # rad/s, closed-loop natural frequency (pole placement)
       damping: 1.0
@@ -101,9 +104,11 @@
   ros__parameters:
     model:
       source: remus100           # paper (eq. 6 matrices, for the linear plant) | remus100
-                                 # (its linearisation at 1.54 m/s, for the remus100 plant)
+                                 # (its linearisation at 1.54 m/s, for the remus100 plant) |
+                                 # identified (identified_file, written by auv_mpc_identify)
       actuator_time_constant: 0.1  # s, rudder servo lag in the MPC model (0.0: none)
       schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
+      identified_file: ''        # identified_models.yaml of auv_mpc_identify, for source identified
     estimator:                   # steady-state Kalman filter of the measured state, with an
                                  # input-disturbance state (on: remus100; the linear plant
                                  # is flown without, as in the paper)
@@ -128,6 +133,7 @@
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
+      input_constraint_samples: 5
     classical:                   # controller.kind classical: heading PID on the Nomoto model
       bandwidth: 0.5             # rad/s, closed-loop natural frequency (pole placement)
       damping: 1.0
@@ -155,6 +161,7 @@
       source: remus100           # paper (eq. 8 matrices) | remus100, as for steering
       actuator_time_constant: 0.1  # s, stern-plane servo lag in the MPC model (0.0: none)
       schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
+      identified_file: ''        # identified_models.yaml of auv_mpc_identify, for source identified
     estimator:                   # steady-state Kalman filter of the measured state, with an
                                  # input-disturbance state (on: remus100; the linear plant
                                  # is flown without, as in the paper)
@@ -181,6 +188,7 @@
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
+      input_constraint_samples: 5
     classical:                   # controller.kind classical: depth PI -> pitch PID cascade
       bandwidth: 1.2             # rad/s, pitch loop (must exceed the 0.84 rad/s restoring
                                  # frequency of remus100's pitch)

@@ -201,6 +201,8 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                  "(the state's unit)", 0.0, 1e3),
     'estimator.disturbance_std': _ro(float, 'estimator input-disturbance std per sample '
                                      '(input unit)', 0.0, 1e3),
+    'continuous.input_constraint_samples': _ro(int, 'continuous MPC: samples of the plan '
+                                               'with input and rate limits', 1, 1000),
     'controller.kind': _ro(str, 'control law: mpc (Laguerre MPC) or classical (PID autopilot, '
                            'classical.*)'),
     'mpc.form': _ro(str, 'MPC form: discrete (Laguerre DMPC) or continuous (eq. 14-15 of '
@@ -247,8 +249,10 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
         'setpoint.max': ParamSpec(float, 'highest accepted speed set point (m/s)', 0.0, 5.0),
     },
     'steering': {
-        'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
-                            '(its linearisation at 1.54 m/s)'),
+        'model.source': _ro(str, 'MPC model: paper (the printed matrices), remus100 '
+                            '(its linearisation) or identified (model.identified_file)'),
+        'model.identified_file': _ro(str, 'identified_models.yaml of auv_mpc_identify '
+                                     '(model.source identified)'),
         'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the remus100 designs the '
                                      'controller switches between (nearest to u)'),
         **_FIN_LIMITS,
@@ -256,8 +260,10 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
                                       -1.0, 1.0),
     },
     'depth': {
-        'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
-                            '(its linearisation at 1.54 m/s)'),
+        'model.source': _ro(str, 'MPC model: paper (the printed matrices), remus100 '
+                            '(its linearisation) or identified (model.identified_file)'),
+        'model.identified_file': _ro(str, 'identified_models.yaml of auv_mpc_identify '
+                                     '(model.source identified)'),
         'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the remus100 designs the '
                                      'controller switches between (nearest to u)'),
         **_FIN_LIMITS,
