@@ -213,6 +213,9 @@ class ControllerNode(Node):
             self.get_logger().warn(f'MPC fallback ({self.fallbacks} so far): {result.message}',
                                    throttle_duration_sec=_WARN_PERIOD)
         level = _LEVELS[result.status]
+        if result.unreachable:  # the core's 'set point ... not reachable: ... at its limit'
+            level = max(level, DiagnosticStatus.WARN)
+            self.get_logger().warn(result.message, throttle_duration_sec=_WARN_PERIOD)
         messages = [result.message or result.status.name.lower()] + self._problems()
         if len(messages) > 1:
             level = max(level, DiagnosticStatus.WARN)
