@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import enum
 import math
 import time
-from typing import Optional, Sequence
+from typing import Optional, Sequence, Tuple
 
 import daqp
 import numpy as np
@@ -48,6 +48,15 @@ _INFINITY = 1e30
 #: Constraint violation (in the constraint's units) tolerated before solving the QP.
 _FEASIBILITY_TOLERANCE = 1e-9
 _DAQP_OPTIMAL = 1
+_DAQP_INFEASIBLE = -1
+#: DAQP's proximal regularisation for the retry of a (falsely) infeasible QP.
+_PROXIMAL = 1e-6
+#: Control periods at an input limit without progress before a set point is called unreachable.
+UNREACHABLE_PERIODS = 25
+#: Fraction of the input range within which the input sits at a limit.
+_LIMIT_TOLERANCE = 1e-9
+#: Relative shrink of |output error| over those periods that still counts as progress.
+_PROGRESS = 0.01
 
 
 @dataclass(frozen=True)
@@ -61,6 +70,16 @@ class MpcSettings:
     :param prediction_horizon: Np (samples).
     :param output_weight: weight on the squared output error (Q = w C^T C).
     :param input_rate_weight: weight on the Laguerre coefficients (sum of Delta u^2).
+    :param increment_weights: (state name, weight) pairs: weights on the squared
+        per-sample increments (Delta x)^2 of model states, relative to the output
+        weight, e.g. on Delta theta = q Ts (pitch rate) and Delta q (pitch
+        acceleration): a ride-quality cost that makes manoeuvres smooth.
+    :param error_max: largest output error the MPC acts on (output unit): a set-point
+        governor.  The MPC predicts with a constant set point; a step far beyond
+        what the constraints allow over the horizon makes the QP a minimum-time
+        problem whose solutions jump between vertices (fin chatter).  Given at most
+        ``error_max``, the vehicle flies a large step as a set point kept that far
+        ahead of it; near the set point nothing changes (offset-free as before).
     """
 
     sample_time: float = 0.2
@@ -69,6 +88,8 @@ class MpcSettings:
     prediction_horizon: int = 50
     output_weight: float = 1.0
     input_rate_weight: float = 1.0
+    increment_weights: Tuple[Tuple[str, float], ...] = ()
+    error_max: float = math.inf
 
     def __post_init__(self):
         if not self.sample_time > 0.0:
@@ -81,6 +102,10 @@ class MpcSettings:
             raise ValueError(
                 f'laguerre_terms ({self.laguerre_terms}) cannot exceed the prediction '
                 f'horizon ({self.prediction_horizon})')
+        if not self.error_max > 0.0:
+            raise ValueError(f'error_max must be positive, got {self.error_max}')
+        if not all(weight >= 0.0 for _, weight in self.increment_weights):
+            raise ValueError(f'increment weights must be >= 0, got {self.increment_weights}')
 
 
 @dataclass(frozen=True)
@@ -110,12 +135,17 @@ class StateLimit:
     bound holds whenever it can).  The default makes the bound practically hard;
     a small one lets the controller trade a brief violation for performance
     (e.g. the initial inverse response of depth, a right-half-plane zero).
+    ``first_sample`` is the first prediction sample the bound applies to: a state
+    the input reaches only through integrators and the actuator lag is fixed for
+    the first samples by the present state, and bounding it there only asks the
+    QP for a dead-beat correction (large alternating moves) it cannot make.
     """
 
     state: str
     lower: float = -math.inf
     upper: float = math.inf
     penalty: float = 1e8
+    first_sample: int = 1
 
     def __post_init__(self):
         if math.isnan(self.lower) or math.isnan(self.upper) or not self.lower < self.upper:
@@ -123,6 +153,9 @@ class StateLimit:
                              f'{self.lower}, {self.upper}')
         if not self.penalty > 0.0:
             raise ValueError(f'state limit penalty must be positive, got {self.penalty}')
+        if not (isinstance(self.first_sample, int) and self.first_sample >= 1):
+            raise ValueError(f'state limit first_sample must be an integer >= 1, got '
+                             f'{self.first_sample}')
 
 
 class StepStatus(enum.Enum):
@@ -141,7 +174,10 @@ class StepResult:
     ``input`` is the command to hold for one period (input unit), ``active_constraints``
     the number of constraints active at the QP solution, ``solve_time`` the wall time of
     the step (s), ``slack`` the largest state-constraint softening, ``message`` a reason
-    for anything unusual (empty when all is well).
+    for anything unusual (empty when all is well).  ``unreachable`` is True when the
+    input has sat at a magnitude limit, wanting more, for :data:`UNREACHABLE_PERIODS`
+    periods while the output error did not shrink: the set point cannot be reached
+    with the actuator available (``message`` says which limit).
     """
 
     input: float  # noqa: A003 - the MPC input u, the name used throughout the paper
@@ -150,6 +186,7 @@ class StepResult:
     solve_time: float = 0.0
     slack: float = 0.0
     message: str = ''
+    unreachable: bool = False
 
 
 class Controller:
@@ -191,7 +228,8 @@ class Controller:
         return design_discrete(
             self.model.discretise(settings.sample_time), settings.laguerre_pole,
             settings.laguerre_terms, settings.prediction_horizon,
-            R=settings.input_rate_weight / settings.output_weight)
+            R=settings.input_rate_weight / settings.output_weight,
+            Q=_state_weight(self.model, settings))
 
     def _sampled_prediction(self):
         """
@@ -232,13 +270,19 @@ class Controller:
             for sign, bound in ((1.0, limit.upper), (-1.0, -limit.lower)):
                 if not math.isfinite(bound):
                     continue
-                row_context = np.zeros((free.shape[0], context))
-                row_context[:, :n] = -sign * free[:, s, :]
+                samples = free.shape[0]
+                if limit.first_sample > samples:
+                    raise ValueError(f'state limit on {limit.state!r} starts at sample '
+                                     f'{limit.first_sample}, beyond the prediction horizon')
+                window = slice(limit.first_sample - 1, samples)
+                count = samples - limit.first_sample + 1
+                row_context = np.zeros((count, context))
+                row_context[:, :n] = -sign * free[window, s, :]
                 row_context[:, n + s] = -sign
-                rows.append(sign * forced[:, s, :])
-                rhs.append(np.full(free.shape[0], bound))
+                rows.append(sign * forced[window, s, :])
+                rhs.append(np.full(count, bound))
                 contexts.append(row_context)
-                slack_of_row.append(np.full(free.shape[0], slack))
+                slack_of_row.append(np.full(count, slack))
         self._G = np.vstack(rows)
         self._h0 = np.concatenate(rhs)
         self._H = np.vstack(contexts)
@@ -252,6 +296,9 @@ class Controller:
         self._context = np.zeros(context)
         slack_of_row = np.concatenate(slack_of_row)
         # Whitened QP in z = [eps; xi] with xi = U eta (so the Hessian is the identity).
+        # The slacks keep their own scale (rows -eps, cost rho eps^2 + rho eps): rescaling
+        # them to unit cost (rows -s / sqrt(rho)) makes DAQP's infeasibility test trip
+        # on the 1e-4 coefficients, even with its proximal iteration.
         n_slack = len(self.state_limits)
         U = self.design.omega_factor
         G_xi = solve_triangular(U, self._G.T, trans='T').T
@@ -286,11 +333,13 @@ class Controller:
         self._previous_state = None
         self._previous_input = previous_input
         self._sense = np.zeros(self._qp_blower.size, dtype=np.int32)
+        self._saturated_errors = []
 
     def take_memory(self, other: 'Controller') -> None:
         """Continue from ``other``'s memory (previous state and input): a bumpless hand-over."""
         self._previous_state = other._previous_state
         self._previous_input = other._previous_input
+        self._saturated_errors = list(other._saturated_errors)
         self._sense[:] = 0
 
     @property
@@ -308,7 +357,8 @@ class Controller:
         if self.wrap_output:
             x[self.output_index] = wrap_angle(x[self.output_index])
             error = wrap_angle(error)
-        x[n_m] = error
+        limit = self.settings.error_max
+        x[n_m] = min(max(error, -limit), limit)
         return x
 
     def step(self, state: Sequence[float], setpoint: float,
@@ -366,13 +416,37 @@ class Controller:
         u = min(max(u_prev + delta_u, limits.lower), limits.upper)
         self._previous_state = state
         self._previous_input = u
-        return StepResult(u, status, active, time.perf_counter() - start, slack, message)
+        # Pinned: at a limit while the unconstrained law asks for more beyond it.
+        at = _LIMIT_TOLERANCE * (limits.upper - limits.lower)
+        pinned = ((u >= limits.upper - at and moves[0] > 0.0)
+                  or (u <= limits.lower + at and moves[0] < 0.0))
+        error = float(state[self.output_index] - setpoint)  # not clipped by error_max
+        unreachable = self._track_saturation(
+            pinned, abs(wrap_angle(error) if self.wrap_output else error))
+        if unreachable and not message:
+            message = (f'set point {setpoint:.3g} {self.model.state_units[self.output_index]} '
+                       f'not reachable: {self.model.input_name} at its {u:.1f} '
+                       f'{self.model.input_unit} limit')
+        return StepResult(u, status, active, time.perf_counter() - start, slack, message,
+                          unreachable)
+
+    def _track_saturation(self, pinned: bool, error: float) -> bool:
+        """Tell whether the input has been pinned at a limit without progress long enough."""
+        history = self._saturated_errors
+        if not pinned:
+            history.clear()
+            return False
+        history.append(error)
+        if len(history) <= UNREACHABLE_PERIODS:
+            return False
+        del history[0]
+        return error > (1.0 - _PROGRESS) * history[0]
 
     def _solve_qp(self, x: np.ndarray, h: np.ndarray):
         """Solve the full QP; return (eta, active count, max slack) or None on failure."""
         f = np.concatenate([self._qp_f_slack, self._qp_linear @ x])
         bupper = np.concatenate([np.full(self._n_slack, _INFINITY), h])
-        solution = _daqp(self._qp_H, f, self._qp_A, bupper, self._qp_blower, self._sense)
+        solution = solve_qp(self._qp_H, f, self._qp_A, bupper, self._qp_blower, self._sense)
         if solution is None:
             self._sense[:] = 0
             return None
@@ -384,20 +458,50 @@ class Controller:
 
     def _solve_input_limited_qp(self, x: np.ndarray, h: np.ndarray):
         """Solve with the input magnitude and rate rows only; (eta, active count) or None."""
-        solution = _daqp(self._hard_H, self._qp_linear @ x, self._hard_A, h[self._hard_rows],
-                         self._hard_blower, None)
+        solution = solve_qp(self._hard_H, self._qp_linear @ x, self._hard_A,
+                            h[self._hard_rows], self._hard_blower, None)
         if solution is None:
             return None
         xi, active = solution
         return self._omega_factor_inverse @ xi, int(active.sum())
 
 
-def _daqp(H, f, A, bupper, blower, sense):
-    """Call DAQP; return (solution, active-set mask) or None, never raising."""
-    try:
-        z, _, exitflag, info = daqp.solve(H, f, A, bupper, blower, sense)
-    except Exception:  # noqa: B902 - a solver error must never escape a control step
+def _state_weight(model: LinearModel, settings: MpcSettings) -> Optional[np.ndarray]:
+    """Return Q on [Delta x_m; y - r]: the output error plus the increment weights (or None)."""
+    if not settings.increment_weights:
         return None
-    if exitflag != _DAQP_OPTIMAL or not np.all(np.isfinite(z)):
-        return None
-    return z, np.asarray(info['lam']) != 0.0
+    n = model.n_states
+    Q = np.zeros((n + 1, n + 1))
+    Q[n, n] = 1.0
+    for name, weight in settings.increment_weights:
+        index = model.state_index(name)
+        Q[index, index] = weight / settings.output_weight
+    return Q
+
+
+def solve_qp(H: np.ndarray, f: np.ndarray, A: np.ndarray, bupper: np.ndarray,
+             blower: np.ndarray, sense: Optional[np.ndarray] = None):
+    """
+    Solve min 1/2 z^T H z + f^T z s.t. blower <= [z_bounds; A z] <= bupper with DAQP.
+
+    DAQP's dual active-set iteration can declare a degenerate problem infeasible
+    (exit flag -1): with the fin at its limit dozens of input rows are active at
+    once, and the state-limit rows of the unstable prediction are nearly parallel.
+    The slack problems of :class:`Controller` are feasible by construction, so an
+    infeasibility report is retried with DAQP's proximal-point iteration
+    (``eps_prox``), which converges to the same, exact solution.  Returns
+    (z, active-set mask) or None; never raises.
+
+    :param sense: DAQP constraint types / warm-start active set, or None.
+    """
+    for settings in ({}, {'eps_prox': _PROXIMAL}):
+        try:
+            z, _, exitflag, info = daqp.solve(H, f, A, bupper, blower, sense, **settings)
+        except Exception:  # noqa: B902 - a solver error must never escape a control step
+            return None
+        if exitflag == _DAQP_OPTIMAL and np.all(np.isfinite(z)):
+            return z, np.asarray(info['lam']) != 0.0
+        if exitflag != _DAQP_INFEASIBLE:
+            return None
+        sense = None
+    return None

@@ -89,7 +89,7 @@ class Envelope:
 
     pitch_max: float = math.radians(20.0)
     depth_band: float = 10.0
-    heading_band: float = math.radians(45.0)
+    heading_band: float = math.radians(90.0)
     speed_band: float = 0.6
 
     def violation(self, state, setpoints: Setpoints) -> str:
@@ -168,8 +168,9 @@ def required_columns(axes: Sequence[str] = AXES) -> List[str]:
     columns = []
     for axis in axes:
         structure = STRUCTURES[axis]
-        columns += [f'measured_{name}'
-                    for name in structure.fields + (structure.actuator,) + structure.coupling]
+        names = structure.fields + (structure.actuator,) + tuple(
+            name.split('|')[0] for name in structure.coupling)
+        columns += [f'measured_{name}' for name in names]
         columns.append(f'command_{COMMAND_FIELDS[axis]}')
     return ['time', 'measured_u'] + [c for c in dict.fromkeys(columns) if c != 'measured_u']
 
