@@ -35,6 +35,8 @@ EXECUTABLES = {
     'auv_mpc_setpoint': 'auv_mpc_ros.setpoint_cli:main',
     'auv_mpc_sim': 'auv_mpc_ros.sim_cli:main',
     'auv_mpc_design': 'auv_mpc_ros.design_cli:main',
+    'auv_mpc_identify': 'auv_mpc_ros.identify_cli:main',
+    'guidance': 'auv_mpc_ros.nodes.guidance_node:main',
     'auv_mpc_campaign': 'auv_mpc_ros.campaign.cli:main',
 }
 
@@ -82,6 +84,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/config/missions', glob('config/missions/*')),
         ('share/' + PACKAGE + '/launch', glob('launch/*.launch.py')),
         ('share/' + PACKAGE + '/config/campaigns', glob('config/campaigns/*.yaml')),
         ('share/' + PACKAGE + '/config/vehicles', glob('config/vehicles/*.yaml')),

@@ -128,6 +128,8 @@ class ControllerNode(Node):
         self.lockstep = self.params['lockstep']
         self.control_period = self.params['control_period']
         self.last_result: Optional[StepResult] = None
+        #: The set point of the last MPC step (``setpoint`` may have changed since).
+        self.flown_setpoint: Optional[float] = None
         #: Counts since the start: solver fallbacks, entries into the failsafe (the set
         #: point's and the state's are those of :attr:`setpoint_input` and :attr:`inputs`).
         self.fallbacks = 0
@@ -179,7 +181,8 @@ class ControllerNode(Node):
         state or no set point yet.
         """
         if self.state is None:
-            self._publish_diagnostics(DiagnosticStatus.WARN, 'waiting for state')
+            self._publish_diagnostics(DiagnosticStatus.WARN,
+                                      '; '.join(['waiting for state'] + self._problems()))
             return None
         age = self._state_age()
         grade = freshness(age, self.control_period, self.params['failsafe.hold_periods'],
@@ -192,8 +195,8 @@ class ControllerNode(Node):
         if grade is Freshness.HOLD:
             return self._hold(age)
         if self.setpoint is None and not self._hold_output():
-            self._publish_diagnostics(DiagnosticStatus.WARN,
-                                      f'waiting for set point on {self.setpoint_input.topic}')
+            self._publish_diagnostics(DiagnosticStatus.WARN, '; '.join(
+                [f'waiting for set point on {self.setpoint_input.topic}'] + self._problems()))
             return None
         result = self.controller.step(self.state, self.setpoint)
         command = self._guard.limit(result.input, self._actuator())
@@ -203,7 +206,7 @@ class ControllerNode(Node):
             self.controller.reset(command)
             result = replace(result, input=command, status=StepStatus.FALLBACK,
                              message=f'command {result.input:.6g} rate-limited to {command:.6g}')
-        self.last_result = result
+        self.last_result, self.flown_setpoint = result, self.setpoint
         self._command_publisher.publish(Float64(data=command))
         if result.status is StepStatus.FALLBACK:
             self.fallbacks += 1
@@ -395,9 +398,11 @@ class ControllerNode(Node):
             self.get_logger().warn('waiting for a new state')
 
     def _maybe_step_lockstep(self) -> None:
+        # Also on each repeat of a lockstep instant: without a set point, the wait for one
+        # ends (the output is held) while the plant waits.
         stamp = self.inputs.stamp
-        if (self.lockstep and self.state is not None and self.setpoint is not None
-                and stamp > self._stepped_stamp):
+        if (self.lockstep and self.state is not None and stamp > self._stepped_stamp
+                and (self.setpoint is not None or self._hold_output())):
             self._stepped_stamp = stamp
             self._guarded_step()
 

@@ -35,6 +35,7 @@ from ament_index_python.packages import get_package_share_directory, PackageNotF
 from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.config import default_params_file, load_params, PACKAGE, \
     PARAMS_FILE_NAME, read_params_file, unknown_parameters
+from auv_mpc_ros.core.guide import GUIDANCE_NODE
 from auv_mpc_ros.core.plants import actuator_limits
 from auv_mpc_ros.nodes import qos
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
@@ -206,6 +207,8 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                  "(the state's unit)", 0.0, 1e3),
     'estimator.disturbance_std': _ro(float, 'estimator input-disturbance std per sample '
                                      '(input unit)', 0.0, 1e3),
+    'continuous.input_constraint_samples': _ro(int, 'continuous MPC: samples of the plan '
+                                               'with input and rate limits', 1, 1000),
     'controller.kind': _ro(str, 'control law: mpc (Laguerre MPC) or classical (PID autopilot, '
                            'classical.*)'),
     'mpc.form': _ro(str, 'MPC form: discrete (Laguerre DMPC) or continuous (eq. 14-15 of '
@@ -252,8 +255,10 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
         'setpoint.max': ParamSpec(float, 'highest accepted speed set point (m/s)', 0.0, 5.0),
     },
     'steering': {
-        'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
-                            '(its linearisation at 1.54 m/s)'),
+        'model.source': _ro(str, 'MPC model: paper (the printed matrices), remus100 '
+                            '(its linearisation) or identified (model.identified_file)'),
+        'model.identified_file': _ro(str, 'identified_models.yaml of auv_mpc_identify '
+                                     '(model.source identified)'),
         'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the remus100 designs the '
                                      'controller switches between (nearest to u)'),
         **_FIN_LIMITS,
@@ -261,8 +266,10 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
                                       -1.0, 1.0),
     },
     'depth': {
-        'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
-                            '(its linearisation at 1.54 m/s)'),
+        'model.source': _ro(str, 'MPC model: paper (the printed matrices), remus100 '
+                            '(its linearisation) or identified (model.identified_file)'),
+        'model.identified_file': _ro(str, 'identified_models.yaml of auv_mpc_identify '
+                                     '(model.source identified)'),
         'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the remus100 designs the '
                                      'controller switches between (nearest to u)'),
         **_FIN_LIMITS,
@@ -288,6 +295,30 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
 }
 
 
+GUIDANCE_SPECS: Dict[str, ParamSpec] = {  # the guidance node (docs/guidance.md)
+    'control_period': _ro(float, "guidance period: the autopilots' control period (s)",
+                          0.01, 10.0),
+    'lockstep': _ro(bool, 'sim-time lockstep: step on each odometry instant of the plant'),
+    'law': ParamSpec(str, "guidance law: alos (adaptive LOS, removes a current's offset) or "
+                     'los (plain LOS)'),
+    'lookahead': ParamSpec(float, 'LOS lookahead distance (m)', 0.1, 1000.0),
+    'adaptation_gain': ParamSpec(float, 'ALOS crab-angle adaptation gain (rad/(m s))',
+                                 0.0, 1.0),
+    'switch_distance': ParamSpec(float, 'next leg when the along-track distance left is '
+                                 'below this (m)', 0.0, 1000.0),
+    'dive_angle': ParamSpec(float, 'steepest depth ramp along a leg (rad)', 0.01, 1.5),
+    'max_crab': ParamSpec(float, 'bound of the crab-angle estimate (rad)', 0.01, 1.5),
+    'capture_distance': ParamSpec(float, 'the crab adapts once the cross-track error is '
+                                  'within this (m)', 0.01, 1000.0),
+    'path_speed': ParamSpec(float, 'speed of the legs of a mission/path message (m/s)',
+                            0.0, 5.0),
+    'mission_file': _ro(str, 'mission file (YAML or CSV) flown from the start; empty: wait '
+                        'for mission/path'),
+    'cross_track_warn': ParamSpec(float, '/diagnostics WARN above this cross-track error (m)',
+                                  0.0, 1000.0),
+}
+
+
 def describe(node: str, name: str) -> Optional[ParamSpec]:
     """Return the spec of parameter ``name`` of ``node``, or None if the table lacks it."""
     spec = node_specs(node).get(name)
@@ -302,6 +333,8 @@ def node_specs(node: str) -> Dict[str, ParamSpec]:
     """Return the parameter table of ``node`` (plant_simulator or <axis>_controller)."""
     if node == PLANT_NODE:
         return PLANT_SPECS
+    if node == GUIDANCE_NODE:
+        return GUIDANCE_SPECS
     for axis in AXES:
         if node == node_name(axis):
             return {**_CONTROLLER_SPECS, **_AXIS_SPECS[axis]}

@@ -93,7 +93,7 @@ def check_plant_params(params: Mapping, speed_params: Optional[Mapping] = None):
 
 
 def command_ranges(params: Mapping) -> Dict[str, Tuple[float, float]]:
-    """Return the actuator range of each axis (N or rad) from the ``actuators.*`` parameters."""
+    """Return the actuator range of each axis (N or rad): the vehicle file's actuator limits."""
     limits = actuator_limits(params)
     return {'speed': (limits.thrust_min, limits.thrust_max),
             'steering': (-limits.fin_max, limits.fin_max),
