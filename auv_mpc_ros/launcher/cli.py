@@ -71,9 +71,10 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                        help='lockstep simulated time, as fast as possible (default)')
     clock.add_argument('--real-time', dest='sim_time', action='store_false',
                        help='real time: the plant on a steady clock, controllers at 5 Hz')
-    parser.add_argument('--executor', choices=sorted(EXECUTORS), default='single',
-                        help='in-process executor: single (SingleThreadedExecutor, default) '
-                             'or events (rclpy.experimental.EventsExecutor)')
+    parser.add_argument('--executor', choices=sorted(EXECUTORS), default='events',
+                        help='in-process executor: events (rclpy.experimental.EventsExecutor, '
+                             'default: about twice as fast in lockstep) or single '
+                             '(SingleThreadedExecutor)')
     parser.add_argument('--processes', action='store_true',
                         help='run the four nodes as child processes (DDS over loopback)')
     parser.add_argument('--namespace', default='/' + qos.NAMESPACE, help='node namespace')
