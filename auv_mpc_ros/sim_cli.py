@@ -26,7 +26,7 @@ import sys
 from typing import Optional, Sequence, TextIO
 
 from auv_mpc_ros import mission_cli
-from auv_mpc_ros.core.autopilot import AXES, node_name
+from auv_mpc_ros.core.autopilot import AXES, match_plant, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, run_report, trajectory_metrics
 from auv_mpc_ros.core.plant_base import PlantDivergedError
@@ -137,7 +137,7 @@ def _run(args: argparse.Namespace) -> int:
         if show_progress else None
     trajectory = run_scenario(scenario, plant_name, params, duration=args.duration,
                               seed=args.seed, progress=progress)
-    limits = params_limits(params)
+    limits = params_limits(match_plant(params, plant_name))  # the limits flown (the vehicle's)
     metrics = trajectory_metrics(trajectory, limits)
     write_csv(trajectory, out / 'trajectory.csv')
     if not args.no_plots:

@@ -15,12 +15,15 @@
 """Vehicle files and the switchable physics terms of the 6-DOF plant."""
 
 from dataclasses import replace
+import json
 import math
 from pathlib import Path
 
+from auv_mpc_ros import sim_cli
 from auv_mpc_ros.core.actuators import ActuatorLimits
 from auv_mpc_ros.core.autopilot import match_plant
 from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.identified_models import params_document
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.remus100 import (
     EQUATION_FIELDS, linearise, OceanCurrent, Remus100Parameters, Remus100Plant)
@@ -148,6 +151,19 @@ def test_controllers_follow_the_vehicle_limits_unless_told_not_to():
     assert matched['speed_controller']['limits.input_max'] == pytest.approx(44.26, abs=0.01)
     params['speed_controller']['limits.follow_vehicle'] = False
     assert match_plant(params, 'remus100')['speed_controller']['limits.input_max'] == 11.0
+
+
+def test_sim_counts_violations_against_the_vehicles_limits(tmp_path):
+    # The nomunk propeller gives 44 N; the speed MPC may use it, so 17 N is no violation.
+    params = {node: dict(values) for node, values in PARAMS.items()}
+    params['plant_simulator']['vehicle'] = 'remus100-nomunk'
+    path = tmp_path / 'params.yaml'
+    path.write_text(yaml.safe_dump(params_document(params)))
+    assert sim_cli.main(['--scenario', 'paper-speed', '--params-file', str(path), '--out',
+                         str(tmp_path / 'run'), '--no-plots', '--duration', '20']) == 0
+    report = json.loads((tmp_path / 'run' / 'metrics.json').read_text())
+    speed = report['metrics']['speed'] if 'metrics' in report else report['speed']
+    assert speed['peak_input'] > 11.0 and speed['input_violations'] == 0
 
 
 def _write(tmp_path, document) -> Path:
