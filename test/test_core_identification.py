@@ -109,7 +109,7 @@ def test_recorded_csv_becomes_segments(tmp_path):
         segments_from_csv(bad)
 
 
-def test_cli_writes_a_params_file_the_autopilot_flies_with(tmp_path, capsys):
+def test_cli_writes_a_params_file_the_autopilot_flies_with(tmp_path, capsys, ros):
     out = tmp_path / 'identified'
     code = identify_cli.main(['--axes', 'steering', '--speeds', '1.54', '--duration', '120',
                               '--out', str(out)])
@@ -126,6 +126,12 @@ def test_cli_writes_a_params_file_the_autopilot_flies_with(tmp_path, capsys):
     model = autopilot.controllers['steering'].controller.model
     assert 'identified at 1.54' in model.description
     assert design_report(params)['steering']['discrete']['stable']
+    # The ROS controller node takes the same file.
+    from auv_mpc_ros.nodes.controller_node import ControllerNode
+    node = ros.add(ControllerNode('steering', namespace=ros.ns, context=ros.context, cli_args=[
+        '--ros-args', '--params-file', str(out / 'identified_params.yaml')]))
+    assert node.get_parameter('model.source').value == 'identified'
+    assert 'identified at 1.54' in node.controller.controller.model.description
 
 
 def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
