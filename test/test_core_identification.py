@@ -136,6 +136,12 @@ def test_cli_writes_a_params_file_the_autopilot_flies_with(tmp_path, capsys, ros
 
 def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / 'never'
+    # A recorded step response: its held-out tail is steady flight, which excites nothing.
+    steady = write_csv(run_scenario('paper-heading-step'), tmp_path / 'trajectory.csv')
+    assert identify_cli.main(['--csv', str(steady), '--axes', 'steering', '--out',
+                              str(out)]) == 1
+    assert 'does not predict the held-out data' in capsys.readouterr().err
+    assert not out.exists()
     assert identify_cli.main(['--csv', str(tmp_path / 'missing.csv'), '--out', str(out)]) == 1
     error = capsys.readouterr().err
     assert error.startswith('auv_mpc_identify: error:') and error.count('\n') == 1

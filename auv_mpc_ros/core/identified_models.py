@@ -178,9 +178,24 @@ def _format(value: complex) -> str:
     return f'{value.real:+.4f}{value.imag:+.4f}j'
 
 
+#: Held-out fit (%) of an axis output below which the model is not written.
+MIN_OUTPUT_FIT = 50.0
+
+
 def check_fits(fits: Mapping[str, Mapping[float, AxisFit]]) -> None:
-    """Raise IdentificationError when a fit is unusable (non-finite or unphysical)."""
+    """
+    Raise IdentificationError when a fit is unusable: non-finite, or not predicting.
+
+    A model whose output fits the held-out data worse than :data:`MIN_OUTPUT_FIT`
+    (e.g. a recorded run whose tail is steady cruise, which excites nothing) is refused.
+    """
     for axis, by_speed in fits.items():
         for speed, fit in by_speed.items():
             if not (np.all(np.isfinite(fit.model.A)) and np.all(np.isfinite(fit.model.B))):
                 raise IdentificationError(f'{axis} at {speed:g} m/s: non-finite model')
+            if not fit.output_fit >= MIN_OUTPUT_FIT:
+                raise IdentificationError(
+                    f'the {axis} model at {speed:g} m/s does not predict the held-out data '
+                    f'(fit {fit.output_fit:.1f} % of {STRUCTURES[axis].output}, need '
+                    f'{MIN_OUTPUT_FIT:g} %): excite the whole record (auv_mpc_identify '
+                    'without --csv flies an experiment)')
