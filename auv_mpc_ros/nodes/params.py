@@ -126,7 +126,12 @@ _STATE_INTEGRITY_SPECS: Dict[str, ParamSpec] = {
                                                 'controller resets (s)', 0.0, 3600.0),
 }
 
+_DIAGNOSTICS_PERIOD = _ro(
+    float, 'wall time between two /diagnostics statuses (s); a controller reports a change '
+    'of level at once', 0.01, 3600.0)
+
 PLANT_SPECS: Dict[str, ParamSpec] = {
+    'diagnostics_period': _DIAGNOSTICS_PERIOD,
     'plant': _ro(str, 'plant model: linear (the paper decoupled models) or remus100 (6-DOF)'),
     'integration_step': _ro(float, 'fixed integration step (s)', 1e-4, 0.2),
     'publish_rate': _ro(float, 'odometry rate in real-time mode (Hz)', 0.1, 1000.0),
@@ -153,10 +158,10 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
                           "must equal the controllers' control_period", 0.01, 10.0),
     'lockstep_timeout': _ro(float, 'lockstep: wall time to wait for the commands of an '
                             'instant before advancing without them (s)', 0.01, 3600.0),
+    'lockstep_subscribers': _ro(int, 'lockstep: odom subscriptions to wait for before the '
+                                'first instant', 0, 1000),
     'lockstep_axes': _ro(list, 'lockstep: axes whose command the plant waits for at each '
                          'instant (speed, steering, depth)'),
-    'diagnostics_period': _ro(float, 'wall time between two /diagnostics statuses of the '
-                              'plant (s)', 0.01, 3600.0),
     'command_stale_periods': ParamSpec(float, 'control periods without a command on an '
                                        'actuator before the vehicle failsafe', 1.0, 1e6),
     'vehicle_failsafe.thrust': ParamSpec(float, 'thrust of the vehicle failsafe (N)',
@@ -169,6 +174,7 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
 }
 
 _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
+    'diagnostics_period': _DIAGNOSTICS_PERIOD,
     'control_period': _ro(float, 'MPC sample time Ts and timer period (s)', 0.01, 10.0),
     'model.actuator_time_constant': _ro(float, 'actuator lag in the MPC model (s); 0 = none',
                                         0.0, 10.0),
@@ -201,6 +207,17 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                  "(the state's unit)", 0.0, 1e3),
     'estimator.disturbance_std': _ro(float, 'estimator input-disturbance std per sample '
                                      '(input unit)', 0.0, 1e3),
+    'estimator.current_std': _ro(float, 'estimator current-state std per sample (m/s); '
+                                 '0 = no current state', 0.0, 10.0),
+    'limits.attitude_first_sample': _ro(int, 'depth: first prediction sample of the pitch '
+                                        'limit', 1, 1000),
+    'mpc.error_max': _ro(float, 'set-point governor: largest output error the MPC acts on',
+                         1e-6, 1e9),
+    'model.drag_coefficient': _ro(float, 'speed: quadratic surge drag C (N/(m/s)^2); the '
+                                  'model damping is then 2 C u at each scheduled speed',
+                                  0.0, 1e4),
+    'model.vehicle': _ro(str, 'vehicle file whose linearisation is the remus100 model '
+                         '(set by the launcher from plant_simulator.vehicle)'),
     'continuous.input_constraint_samples': _ro(int, 'continuous MPC: samples of the plan '
                                                'with input and rate limits', 1, 1000),
     'controller.kind': _ro(str, 'control law: mpc (Laguerre MPC) or classical (PID autopilot, '
@@ -224,6 +241,8 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
 _FAMILY_SPECS: Dict[str, ParamSpec] = {
     'estimator.measurement_std.': _ro(float, 'estimator: sensor noise std of this model '
                                       "state (the state's unit)", 0.0, 1e3),
+    'mpc.increment_weight.': _ro(float, 'weight on the squared per-sample increment of this '
+                                 'model state (ride quality)', 0.0, 1e12),
 }
 _SPEED_LIMITS = {
     'limits.input_min': ParamSpec(float, 'lowest thrust command (N)', -100.0, 100.0),
@@ -242,6 +261,8 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
         'model.mass': _ro(float, "surge mass m - X_u' (kg)", 0.1, 1e4),
         'model.damping': _ro(float, 'linear surge damping R (kg/s)', 0.0, 1e4),
         'model.thrust_deduction': _ro(float, 'thrust deduction t_p', 0.0, 0.99),
+        'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the speed designs (used '
+                                     'with model.drag_coefficient)'),
         **_SPEED_LIMITS,
         'failsafe.command': ParamSpec(float, 'thrust while the state is stale (N)',
                                       -100.0, 100.0),
