@@ -15,6 +15,8 @@
     lockstep_timeout: 10.0       # s of wall time the plant waits for the commands of an
                                  # instant before it advances with the held ones
     lockstep_axes: [speed, steering, depth]  # controllers the plant waits for
+    lockstep_subscribers: 0      # odom readers to wait for before the first instant (the
+                                 # launcher's --processes: its mission and the controllers)
     plant: remus100              # linear (the paper's decoupled models) | remus100 (6-DOF)
     integration_step: 0.01       # s, fixed-step RK4 (remus100) / exact ZOH step (linear)
     publish_rate: 50.0           # Hz, odom in real-time mode
@@ -39,7 +41,6 @@
     net_buoyancy: 0.0            # N added to the vehicle file's buoyancy (remus100: neutral,
                                  # 299 N); Prestero's REMUS is +7.0 N (306 N), which needs
                                  # about -8.7 deg of stern plane to fly level at 1.54 m/s
-    diagnostics_period: 1.0      # s of wall time between the plant's /diagnostics statuses
     command_stale_periods: 10.0  # control periods (plant time) without a finite command on an
                                  # actuator's topic, once it has had one, before the plant
                                  # applies the vehicle failsafe below (ERROR): a lost autopilot
@@ -104,8 +105,9 @@
       hold_periods: 3.0          # control periods without a valid state before the node holds
                                  # its last command (WARN): a scheduling stall
       stale_periods: 10.0        # ... and before the failsafe (ERROR): a dead plant, 2 s
-      setpoint_wait: 1.0         # s (steady clock) with a state but no set point before the
-                                 # node holds the current output as its set point (WARN)
+      setpoint_wait: 2.0         # s (steady clock) with a state, no set point and no publisher
+                                 # on the set-point topic before the node holds the current
+                                 # output as its set point (WARN)
     setpoint:
       min: 0.0                   # m/s
       max: 2.5                   # m/s
@@ -114,11 +116,13 @@
   ros__parameters:
     model:
       source: remus100           # paper (eq. 6 matrices, for the linear plant) | remus100
-                                 # (its linearisation at 1.54 m/s, for the remus100 plant)
+                                 # (its linearisation at 1.54 m/s, for the remus100 plant) |
+                                 # identified (identified_file, written by auv_mpc_identify)
       vehicle: remus100          # vehicle file linearised for the remus100 model (the launcher
                                  # and auv_mpc_sim set plant_simulator.vehicle)
       actuator_time_constant: 0.1  # s, rudder servo lag in the MPC model (0.0: none)
       schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
+      identified_file: ''        # identified_models.yaml of auv_mpc_identify, for source identified
     estimator:                   # steady-state Kalman filter of the measured state, with an
                                  # input-disturbance state (on: remus100; the linear plant
                                  # is flown without, as in the paper)
@@ -170,8 +174,9 @@
       hold_periods: 3.0          # control periods without a valid state before the node holds
                                  # its last command (WARN): a scheduling stall
       stale_periods: 10.0        # ... and before the failsafe (ERROR): a dead plant, 2 s
-      setpoint_wait: 1.0         # s (steady clock) with a state but no set point before the
-                                 # node holds the current output as its set point (WARN)
+      setpoint_wait: 2.0         # s (steady clock) with a state, no set point and no publisher
+                                 # on the set-point topic before the node holds the current
+                                 # output as its set point (WARN)
 
 /**/depth_controller:
   ros__parameters:
@@ -180,6 +185,7 @@
       vehicle: remus100          # vehicle file linearised for the remus100 model, as steering
       actuator_time_constant: 0.1  # s, stern-plane servo lag in the MPC model (0.0: none)
       schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: remus100 designs by surge speed
+      identified_file: ''        # identified_models.yaml of auv_mpc_identify, for source identified
     estimator:                   # steady-state Kalman filter of the measured state, with an
                                  # input-disturbance state (on: remus100; the linear plant
                                  # is flown without, as in the paper)
@@ -243,8 +249,9 @@
       hold_periods: 3.0          # control periods without a valid state before the node holds
                                  # its last command (WARN): a scheduling stall
       stale_periods: 10.0        # ... and before the failsafe (ERROR): a dead plant, 2 s
-      setpoint_wait: 1.0         # s (steady clock) with a state but no set point before the
-                                 # node holds the current output as its set point (WARN)
+      setpoint_wait: 2.0         # s (steady clock) with a state, no set point and no publisher
+                                 # on the set-point topic before the node holds the current
+                                 # output as its set point (WARN)
     envelope:
       abort_pitch: 0.5236        # rad (30 deg): |pitch| above it puts the depth axis in failsafe
       depth_margin: 5.0          # m below setpoint.max (the rating) that also aborts
@@ -275,6 +282,8 @@
     control_period: 0.2          # s, MPC sample time Ts (Table II) and lockstep period
     lockstep: false              # true: deterministic sim-time lockstep (the launcher's
                                  # default); false: real time, controllers on 5 Hz timers
+    diagnostics_period: 1.0      # s of wall time between two /diagnostics statuses of a node
+                                 # (a controller reports a change of level at once)
     plausibility:                # the states a REMUS 100 can report (core/state_integrity.py);
                                  # a controller rejects a finite state outside them like a NaN
                                  # one (docs/failure_modes.md); the plant does not use them

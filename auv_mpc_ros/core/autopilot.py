@@ -33,6 +33,7 @@ from .classical import classical_law
 from .continuous import continuous_from_params
 from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
 from .estimator import DisturbanceKalmanFilter
+from .identified_models import identified_model
 from .models import (
     depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag,
     zoh)
@@ -88,14 +89,17 @@ def _fin_model(axis: str) -> Callable[[Mapping, float], LinearModel]:
     (default remus100) at the given surge speed; the paper gives only the one at 1.54 m/s.
     """
     paper = {'steering': steering_model, 'depth': depth_model}[axis]
-    sources = {'paper': lambda speed, vehicle: paper(),
-               'remus100': lambda speed, vehicle: _remus100_models(speed, vehicle)[axis]}
+    sources = {'paper': lambda params, speed: paper(),
+               'remus100': lambda params, speed: _remus100_models(
+                   speed, params.get('model.vehicle', 'remus100'))[axis],
+               'identified': lambda params, speed: identified_model(
+                   params.get('model.identified_file', ''), axis, speed)}
 
     def build(params: Mapping, speed: float) -> LinearModel:
         source = params['model.source']
         if source not in sources:
             raise ValueError(f'model.source must be one of {sorted(sources)}, got {source!r}')
-        return sources[source](speed, params.get('model.vehicle', 'remus100'))
+        return sources[source](params, speed)
     return build
 
 
@@ -120,6 +124,8 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
     lag = 0.0 if plant == 'linear' else limits.fin_time_constant
     vehicle = matched['plant_simulator'].get('vehicle', 'remus100')
     for axis in ('steering', 'depth'):
+        if matched[node_name(axis)].get('model.source') == 'identified':
+            continue  # the user's identified model and lag of this very vehicle
         matched[node_name(axis)]['model.source'] = PLANT_MODEL_SOURCES[plant]
         matched[node_name(axis)]['model.actuator_time_constant'] = lag
         matched[node_name(axis)]['model.vehicle'] = vehicle
@@ -174,7 +180,7 @@ class AxisSpec:
 
 
 def _fin_schedulable(params: Mapping) -> bool:
-    return params.get('model.source') == 'remus100'
+    return params.get('model.source') in ('remus100', 'identified')
 
 
 AXIS_SPECS = {

@@ -126,7 +126,12 @@ _STATE_INTEGRITY_SPECS: Dict[str, ParamSpec] = {
                                                 'controller resets (s)', 0.0, 3600.0),
 }
 
+_DIAGNOSTICS_PERIOD = _ro(
+    float, 'wall time between two /diagnostics statuses (s); a controller reports a change '
+    'of level at once', 0.01, 3600.0)
+
 PLANT_SPECS: Dict[str, ParamSpec] = {
+    'diagnostics_period': _DIAGNOSTICS_PERIOD,
     'plant': _ro(str, 'plant model: linear (the paper decoupled models) or remus100 (6-DOF)'),
     'integration_step': _ro(float, 'fixed integration step (s)', 1e-4, 0.2),
     'publish_rate': _ro(float, 'odometry rate in real-time mode (Hz)', 0.1, 1000.0),
@@ -153,10 +158,10 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
                           "must equal the controllers' control_period", 0.01, 10.0),
     'lockstep_timeout': _ro(float, 'lockstep: wall time to wait for the commands of an '
                             'instant before advancing without them (s)', 0.01, 3600.0),
+    'lockstep_subscribers': _ro(int, 'lockstep: odom subscriptions to wait for before the '
+                                'first instant', 0, 1000),
     'lockstep_axes': _ro(list, 'lockstep: axes whose command the plant waits for at each '
                          'instant (speed, steering, depth)'),
-    'diagnostics_period': _ro(float, 'wall time between two /diagnostics statuses of the '
-                              'plant (s)', 0.01, 3600.0),
     'command_stale_periods': ParamSpec(float, 'control periods without a command on an '
                                        'actuator before the vehicle failsafe', 1.0, 1e6),
     'vehicle_failsafe.thrust': ParamSpec(float, 'thrust of the vehicle failsafe (N)',
@@ -169,6 +174,7 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
 }
 
 _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
+    'diagnostics_period': _DIAGNOSTICS_PERIOD,
     'control_period': _ro(float, 'MPC sample time Ts and timer period (s)', 0.01, 10.0),
     'model.actuator_time_constant': _ro(float, 'actuator lag in the MPC model (s); 0 = none',
                                         0.0, 10.0),
@@ -187,7 +193,8 @@ _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
     'failsafe.hold_periods': ParamSpec(float, 'control periods without a valid state before '
                                        'the last command is held', 1.0, 1000.0),
     'failsafe.setpoint_wait': ParamSpec(float, 'steady seconds with a state but no set point '
-                                        'before the current output is held', 0.0, 3600.0),
+                                        'nor set-point publisher before the current output is '
+                                        'held', 0.0, 3600.0),
     **_STATE_INTEGRITY_SPECS,
     'limits.follow_vehicle': _ro(bool, "limits.input_min/max are the vehicle's actuator "
                                  'limits (plant_simulator.vehicle) when the launcher or '
@@ -264,8 +271,10 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
         'setpoint.max': ParamSpec(float, 'highest accepted speed set point (m/s)', 0.0, 5.0),
     },
     'steering': {
-        'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
-                            '(its linearisation at 1.54 m/s)'),
+        'model.source': _ro(str, 'MPC model: paper (the printed matrices), remus100 '
+                            '(its linearisation) or identified (model.identified_file)'),
+        'model.identified_file': _ro(str, 'identified_models.yaml of auv_mpc_identify '
+                                     '(model.source identified)'),
         'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the remus100 designs the '
                                      'controller switches between (nearest to u)'),
         **_FIN_LIMITS,
@@ -273,8 +282,10 @@ _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
                                       -1.0, 1.0),
     },
     'depth': {
-        'model.source': _ro(str, 'MPC model: paper (the printed matrices) or remus100 '
-                            '(its linearisation at 1.54 m/s)'),
+        'model.source': _ro(str, 'MPC model: paper (the printed matrices), remus100 '
+                            '(its linearisation) or identified (model.identified_file)'),
+        'model.identified_file': _ro(str, 'identified_models.yaml of auv_mpc_identify '
+                                     '(model.source identified)'),
         'model.schedule_speeds': _ro(list, 'surge speeds (m/s) of the remus100 designs the '
                                      'controller switches between (nearest to u)'),
         **_FIN_LIMITS,

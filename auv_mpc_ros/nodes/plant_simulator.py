@@ -93,7 +93,7 @@ def check_plant_params(params: Mapping, speed_params: Optional[Mapping] = None):
 
 
 def command_ranges(params: Mapping) -> Dict[str, Tuple[float, float]]:
-    """Return the actuator range of each axis (N or rad) from the ``actuators.*`` parameters."""
+    """Return the actuator range of each axis (N or rad): the vehicle file's actuator limits."""
     limits = actuator_limits(params)
     return {'speed': (limits.thrust_min, limits.thrust_max),
             'steering': (-limits.fin_max, limits.fin_max),
@@ -310,7 +310,10 @@ class PlantSimulator(Node):
 
     def _on_watchdog(self) -> None:
         if not self._started:
-            # The first instant waits for the first tick, after the hooks have been added.
+            # The first instant waits for the first tick, after the hooks have been added,
+            # and for lockstep_subscribers readers of odom (a logger in another process).
+            if self._odom_publisher.get_subscription_count() < self.params['lockstep_subscribers']:
+                return
             self._started = True
             self._start_instant()
             return
