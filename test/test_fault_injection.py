@@ -240,7 +240,8 @@ def test_bad_states_are_counted_and_reported_warn_until_a_good_one(ros):
 
 def test_solver_failure_falls_back_counts_and_warns(ros, monkeypatch):
     probe = Probe(ros)
-    node = controller(ros, 'depth')
+    # No set-point governor: the far set point makes the MPC need its QP.
+    node = controller(ros, 'depth', **{'mpc.error_max': 0.0})
     probe.setpoints['depth'].publish(Float64(data=60.0))  # far: the rate limit is active
     assert ros.spin(lambda: node.setpoint == 60.0)
 
