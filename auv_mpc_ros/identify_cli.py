@@ -85,7 +85,8 @@ def shipped_noise(params: Dict[str, Dict]) -> Dict[str, float]:
         for group, (axis, state) in _NOISE_FROM_ESTIMATOR.items()}
 
 
-def _experiment_params(args: argparse.Namespace) -> Dict[str, Dict]:
+def _vehicle_params(args: argparse.Namespace) -> Dict[str, Dict]:
+    """Return the params file with the command line's vehicle, plant and scale."""
     params = load_params(args.params_file)
     plant = dict(params['plant_simulator'])
     if args.vehicle is not None:
@@ -94,9 +95,14 @@ def _experiment_params(args: argparse.Namespace) -> Dict[str, Dict]:
         plant['plant'] = args.plant
     if args.hydrodynamic_scale is not None:
         plant['hydrodynamic_scale'] = args.hydrodynamic_scale
-    if args.noise == 'shipped':
-        plant.update(shipped_noise(params))
     return {**params, 'plant_simulator': plant}
+
+
+def _experiment_params(args: argparse.Namespace) -> Dict[str, Dict]:
+    params = _vehicle_params(args)
+    if args.noise == 'shipped':
+        params['plant_simulator'].update(shipped_noise(params))
+    return params
 
 
 def _segments(args: argparse.Namespace, params: Dict[str, Dict]):
@@ -155,8 +161,8 @@ def _run(args: argparse.Namespace) -> int:
     check_fits(fits)
     out = args.out
     models_path = out / MODELS_FILE
-    base = load_params(args.params_file)
-    overlay = params_document(identified_params(base, fits, models_path))
+    # The vehicle identified, with the params file's own sensor noise.
+    overlay = params_document(identified_params(_vehicle_params(args), fits, models_path))
     files = {
         MODELS_FILE: yaml.safe_dump(models_document(fits, provenance), sort_keys=False),
         PARAMS_FILE: '# auv_mpc_identify: the params flown, with the identified models\n'

@@ -112,13 +112,14 @@ def test_recorded_csv_becomes_segments(tmp_path):
 def test_cli_writes_a_params_file_the_autopilot_flies_with(tmp_path, capsys, ros):
     out = tmp_path / 'identified'
     code = identify_cli.main(['--axes', 'steering', '--speeds', '1.54', '--duration', '120',
-                              '--out', str(out)])
+                              '--hydrodynamic-scale', '1.2', '--out', str(out)])
     assert code == 0
     assert 'steering at 1.54 m/s' in capsys.readouterr().out
     for name in ('identified_models.yaml', 'identified_params.yaml', 'report.txt',
                  'report.json', 'steering.png'):
         assert (out / name).is_file(), name
     params = load_params(out / 'identified_params.yaml')
+    assert params['plant_simulator']['hydrodynamic_scale'] == 1.2  # the vehicle identified
     steering = params['steering_controller']
     assert steering['model.source'] == 'identified'
     assert match_plant(params, 'remus100')['steering_controller']['model.source'] == 'identified'
