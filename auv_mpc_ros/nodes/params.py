@@ -193,7 +193,8 @@ _CONTROLLER_SPECS: Dict[str, ParamSpec] = {
     'failsafe.hold_periods': ParamSpec(float, 'control periods without a valid state before '
                                        'the last command is held', 1.0, 1000.0),
     'failsafe.setpoint_wait': ParamSpec(float, 'steady seconds with a state but no set point '
-                                        'before the current output is held', 0.0, 3600.0),
+                                        'nor set-point publisher before the current output is '
+                                        'held', 0.0, 3600.0),
     **_STATE_INTEGRITY_SPECS,
     'limits.follow_vehicle': _ro(bool, "limits.input_min/max are the vehicle's actuator "
                                  'limits (plant_simulator.vehicle) when the launcher or '
@@ -211,8 +212,8 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                  '0 = no current state', 0.0, 10.0),
     'limits.attitude_first_sample': _ro(int, 'depth: first prediction sample of the pitch '
                                         'limit', 1, 1000),
-    'mpc.error_max': _ro(float, 'set-point governor: largest output error the MPC acts on',
-                         1e-6, 1e9),
+    'mpc.error_max': _ro(float, 'set-point governor: largest output error the MPC acts on '
+                         '(0 = none)', 0.0, 1e9),
     'model.drag_coefficient': _ro(float, 'speed: quadratic surge drag C (N/(m/s)^2); the '
                                   'model damping is then 2 C u at each scheduled speed',
                                   0.0, 1e4),
