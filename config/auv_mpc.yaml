@@ -52,6 +52,9 @@
 /**/speed_controller:
   ros__parameters:
     model:
+      source: vehicle            # vehicle: the launcher and auv_mpc_sim set mass, damping, the
+                                 # lag and the drag coefficient from the vehicle file |
+                                 # identified: the values below as written (auv_mpc_identify)
       mass: 31.41                # kg, m - X_u' (REMUS 100)
       damping: 4.99              # kg/s, tangent of the quadratic drag at 1.54 m/s
       thrust_deduction: 0.1

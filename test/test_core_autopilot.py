@@ -79,6 +79,18 @@ def test_match_plant_flies_each_plant_with_its_own_model():
                                             **{'model.source': 'fossen'}))
 
 
+def test_match_plant_keeps_an_identified_speed_model_and_sets_the_vehicle_one_otherwise():
+    identified = {'model.source': 'identified', 'model.mass': 40.0, 'model.damping': 7.0}
+    params = dict(PARAMS, speed_controller=dict(PARAMS['speed_controller'], **identified))
+    kept = match_plant(params, 'remus100')['speed_controller']
+    assert {name: kept[name] for name in identified} == identified
+    vehicle = match_plant(PARAMS, 'remus100')['speed_controller']
+    assert vehicle['model.mass'] != 40.0 and vehicle['model.drag_coefficient'] > 0.0
+    with pytest.raises(ValueError, match='model.source'):
+        build_axis_controller('speed', dict(PARAMS['speed_controller'],
+                                            **{'model.source': 'fossen'}))
+
+
 def test_setpoint_ranges_come_from_the_params_file():
     depth = build_axis_controller('depth', PARAMS['depth_controller'])
     assert depth.setpoint_range == (0.0, 100.0)

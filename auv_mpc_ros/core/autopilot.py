@@ -43,6 +43,8 @@ from .vehicle import Commands, Setpoints, VehicleState
 from .vehicle_file import load_vehicle
 
 AXES = ('speed', 'steering', 'depth')
+#: Speed model: the vehicle's (set by :func:`match_plant`) or as identified (kept as given).
+SPEED_MODEL_SOURCES = ('vehicle', 'identified')
 COMMAND_FIELDS = {'speed': 'thrust', 'steering': 'rudder', 'depth': 'stern_plane'}
 SETPOINT_FIELDS = {'speed': 'speed', 'steering': 'heading', 'depth': 'depth'}
 
@@ -74,6 +76,10 @@ def _speed_model(params: Mapping, speed: float) -> LinearModel:
     1.54 m/s) makes the model 1.5x too damped at 1 m/s on a draggy hull, which
     costs overshoot on a speed step.
     """
+    source = params.get('model.source', 'vehicle')
+    if source not in SPEED_MODEL_SOURCES:
+        raise ValueError(f'speed_controller: model.source must be one of {SPEED_MODEL_SOURCES}, '
+                         f'got {source!r}')
     drag = params.get('model.drag_coefficient', 0.0)
     damping = 2.0 * drag * speed if drag > 0.0 else params['model.damping']
     # Position is unobservable from u (zero gain): the controller uses the [u] part.
@@ -137,7 +143,7 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
             bare['mpc.error_max'] = 0.0  # no set-point governor
             for name in [name for name in bare if name.startswith(INCREMENT_WEIGHT)]:
                 bare[name] = 0.0  # no ride-quality cost
-    else:
+    elif matched[node_name('speed')].get('model.source', 'vehicle') != 'identified':
         matched[node_name('speed')].update(_speed_model_of(plant_vehicle(
             matched['plant_simulator']), limits.thrust_time_constant))
     return matched

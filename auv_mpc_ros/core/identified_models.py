@@ -132,7 +132,8 @@ def identified_params(params_by_node: Mapping[str, Mapping[str, Any]],
     if 'speed' in fits:
         speed = params['speed_controller']
         nearest = min(fits['speed'].values(), key=lambda fit: abs(fit.speed - 1.54))
-        speed.update(speed_model_params(nearest, speed['model.thrust_deduction']))
+        speed.update(speed_model_params(nearest, speed['model.thrust_deduction']),
+                     **{'model.source': 'identified'})
     return params
 
 

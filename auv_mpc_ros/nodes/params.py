@@ -259,6 +259,9 @@ _FIN_LIMITS = {
 }
 _AXIS_SPECS: Dict[str, Dict[str, ParamSpec]] = {
     'speed': {
+        'model.source': _ro(str, 'speed model: vehicle (mass, drag and lag set from the vehicle '
+                            'file by the launcher and auv_mpc_sim) or identified (the '
+                            'model.* values as given, e.g. by auv_mpc_identify)'),
         'model.mass': _ro(float, "surge mass m - X_u' (kg)", 0.1, 1e4),
         'model.damping': _ro(float, 'linear surge damping R (kg/s)', 0.0, 1e4),
         'model.thrust_deduction': _ro(float, 'thrust deduction t_p', 0.0, 0.99),
