@@ -129,6 +129,7 @@ def test_summary_statistics_are_nearest_rank_and_never_is_worst():
     stats = summarise(rows)[('s', 'p')]['c']
     assert stats['runs'] == 4 and stats['failed'] == 0.25
     assert stats['depth.settling_time'] == (60.0, np.inf, np.inf)
+    assert stats['depth.settling_time.never'] == pytest.approx(1.0 / 3.0)
     assert fin_reversals(np.array([0.0, 0.1, 0.2, 0.1, 0.1, 0.2, 0.2005])) == 2
 
 

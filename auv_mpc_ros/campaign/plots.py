@@ -33,7 +33,7 @@ _PANELS = (('depth', 'depth (m)'), ('pitch', 'pitch (rad)'), ('heading', 'headin
            ('speed', 'surge speed (m/s)'))
 #: Metrics plotted against each perturbation.
 _SENSITIVITY = (('depth.settling_time', 'depth settling (s)'),
-                ('depth.state_peak', 'max |pitch| (rad)'))
+                ('depth.state_peak', 'peak pitch (rad)'))
 
 
 def _pyplot():

@@ -45,7 +45,7 @@ _FINGERPRINT_KEY = b'auv_mpc_campaign.fingerprint'
 SUMMARY_METRICS = (
     ('depth.settling_time', 'depth settling', 's'),
     ('depth.overshoot', 'depth overshoot', 'm'),
-    ('depth.state_peak', 'max |pitch|', 'rad'),
+    ('depth.state_peak', 'peak pitch', 'rad'),
     ('depth.fin_reversals', 'stern-plane reversals', ''),
     ('steering.settling_time', 'heading settling', 's'),
     ('steering.overshoot', 'heading overshoot', 'rad'),
@@ -148,7 +148,8 @@ def summarise(rows: Iterable[Mapping[str, Any]]) -> Dict[Tuple[str, str], Dict[s
 
     Statistics: ``runs``, ``failed`` (fraction not ``ok``) and per
     :data:`SUMMARY_METRICS` column (median, p95, worst) over the ok runs, or
-    None when no ok run has it.
+    None when no ok run has it; for settling times also ``<column>.never``,
+    the fraction of the ok runs whose step never settled.
     """
     groups: Dict[Tuple[str, str], Dict[str, List]] = {}
     for row in rows:
@@ -164,6 +165,8 @@ def summarise(rows: Iterable[Mapping[str, Any]]) -> Dict[Tuple[str, str], Dict[s
                 values = _metric_values(ok, column)
                 stats[column] = (nearest_rank(values, 50.0), nearest_rank(values, 95.0),
                                  max(values)) if values else None
+                if column in _NEVER_IS_WORST and values:
+                    stats[f'{column}.never'] = sum(map(math.isinf, values)) / len(values)
             summary[cell][contender] = stats
     return summary
 
@@ -183,7 +186,11 @@ def _table_rows(stats: Mapping[str, Mapping[str, Any]]) -> Tuple[List[str], List
         cells = []
         for contender in contenders:
             value = stats[contender][column]
-            cells.append('-' if value is None else ' / '.join(_number(v) for v in value))
+            cell = '-' if value is None else ' / '.join(_number(v) for v in value)
+            never = stats[contender].get(f'{column}.never')
+            if never:
+                cell += f' ({100.0 * never:.1f} % never)'
+            cells.append(cell)
         lines.append([f'{label} ({unit})' if unit else label] + cells)
     return header, lines
 
