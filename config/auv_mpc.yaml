@@ -15,6 +15,8 @@
     lockstep_timeout: 10.0       # s of wall time the plant waits for the commands of an
                                  # instant before it advances with the held ones
     lockstep_axes: [speed, steering, depth]  # controllers the plant waits for
+    lockstep_subscribers: 0      # odom readers to wait for before the first instant (the
+                                 # launcher's --processes: its mission and the controllers)
     plant: remus100              # linear (the paper's decoupled models) | remus100 (6-DOF)
     integration_step: 0.01       # s, fixed-step RK4 (remus100) / exact ZOH step (linear)
     publish_rate: 50.0           # Hz, odom in real-time mode
@@ -39,7 +41,6 @@
     net_buoyancy: 0.0            # N added to the vehicle file's buoyancy (remus100: neutral,
                                  # 299 N); Prestero's REMUS is +7.0 N (306 N), which needs
                                  # about -8.7 deg of stern plane to fly level at 1.54 m/s
-    diagnostics_period: 1.0      # s of wall time between the plant's /diagnostics statuses
     command_stale_periods: 10.0  # control periods (plant time) without a finite command on an
                                  # actuator's topic, once it has had one, before the plant
                                  # applies the vehicle failsafe below (ERROR): a lost autopilot
@@ -54,7 +55,11 @@
       mass: 31.41                # kg, m - X_u' (REMUS 100)
       damping: 4.99              # kg/s, tangent of the quadratic drag at 1.54 m/s
       thrust_deduction: 0.1
-      actuator_time_constant: 0.0  # s, thrust lag in the MPC model (0.0: none)
+      actuator_time_constant: 0.0  # s, thrust lag in the MPC model (0.0: none); the
+                                 # launcher and auv_mpc_sim set mass, damping, the lag and a
+                                 # drag coefficient (drag C u|u|) from the vehicle file
+      schedule_speeds: [0.75, 1.0, 1.25, 1.54, 1.85, 2.2]  # m/s: designs by surge speed
+                                 # (with a drag coefficient: the drag tangent 2 C u there)
     estimator:                   # steady-state Kalman filter of the measured state, with an
                                  # input-disturbance state (on: remus100; the linear plant
                                  # is flown without, as in the paper)
@@ -63,7 +68,7 @@
       disturbance_std: 0.3       # N per sample: the thrust needed changes fast in a dive
       measurement_std:           # sensor noise of each model state
         u: 0.01                    # m/s
-        thrust: 0.05               # N (thrust feedback; a state when actuator_time_constant > 0)
+        thrust: 0.05               # N (propeller thrust feedback, with the thrust lag model)
     controller:
       kind: mpc                  # mpc (the Laguerre MPC) | classical (PID autopilot below)
     mpc:
@@ -74,6 +79,9 @@
       prediction_horizon: 50     # Np (Table II)
       output_weight: 1.0         # Q = w C^T C on the augmented state
       input_rate_weight: 0.01    # R_L on the Laguerre coefficients (sum of Delta u^2)
+      error_max: 0.1             # m/s: set-point governor, the speed error the MPC acts on
+                                 # (a speed step is flown as a ramp: the thrust does not
+                                 # hit 0 N, where a shaft-speed lag recovers slowly)
     continuous:
       laguerre_pole: 1.0         # 1/s, continuous Laguerre pole p (design report)
       prediction_time: 10.0      # s, Tp (= 50 x 0.2 s)
@@ -120,6 +128,9 @@
         r: 0.002                   # rad/s
         psi: 0.002                 # rad
         rudder: 0.001              # rad (fin position feedback)
+      current_std: 0.003         # m/s per sample: random walk of the current the velocity
+                                 # sensors see (over ground) on top of the water-relative
+                                 # velocity of the model; 0.0 = no current state
     controller:
       kind: mpc                  # mpc (the Laguerre MPC) | classical (PID autopilot below)
     mpc:
@@ -130,6 +141,11 @@
       prediction_horizon: 50
       output_weight: 1.0
       input_rate_weight: 1.0
+      error_max: 0.4             # rad (23 deg): set-point governor, the heading error the MPC
+                                 # acts on (a 90 deg turn is flown with the set point 23 deg
+                                 # ahead instead of a bang-bang rudder)
+      increment_weight:          # ride quality, relative to 1 rad^2 of heading error
+        psi: 30.0                  # (r Ts)^2: yaw rate (no turn overshoot)
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
@@ -166,7 +182,8 @@
                                  # input-disturbance state (on: remus100; the linear plant
                                  # is flown without, as in the paper)
       enabled: true
-      process_std: 0.001         # per state and sample, in the state's unit
+      process_std: 0.0005        # per state and sample, in the state's unit (lower than
+                                 # steering: the pitch-rate cost's gains see sensor noise)
       disturbance_std: 0.01      # input unit per sample (random-walk input disturbance)
       measurement_std:           # sensor noise of each model state
         w: 0.01                    # m/s
@@ -174,6 +191,9 @@
         z: 0.02                    # m (pressure sensor)
         theta: 0.002               # rad
         stern_plane: 0.001         # rad (fin position feedback)
+      current_std: 0.003         # m/s per sample: random walk of the current the velocity
+                                 # sensors see (over ground) on top of the water-relative
+                                 # velocity of the model; 0.0 = no current state
     controller:
       kind: mpc                  # mpc (the Laguerre MPC) | classical (PID autopilot below)
     mpc:
@@ -185,6 +205,13 @@
       output_weight: 1.0
       input_rate_weight: 20.0    # heavier than steering: damps the post-dive pitch ringing
                                  # on remus100 (fin lag, nonlinear lift), same settling
+      error_max: 4.0             # m: set-point governor, the depth error the MPC acts on
+                                 # (a 100 m step is flown with the set point 4 m ahead:
+                                 # enough to hold the pitch limit, not a minimum-time QP)
+      increment_weight:          # ride quality, on squared increments per sample relative
+                                 # to 1 m^2 of depth error (see docs/control.md)
+        theta: 30000.0             # (q Ts)^2: pitch rate
+        q: 30000.0                 # (Delta q)^2: pitch acceleration
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
@@ -203,6 +230,8 @@
       input_max: 0.237           # rad
       input_rate_max: 0.1        # rad per control period
       pitch_max: 0.349           # rad (20 deg), enforced over the prediction horizon
+      attitude_first_sample: 2   # first prediction sample of the pitch limit (sample 1 is
+                                 # fixed by the present pitch rate: no fin can change it)
       depth_min: 0.0             # m, the surface
       depth_min_penalty: 10000.0 # slack weight: lets the ~1 cm inverse response of a dive
                                  # from the surface (RHP zero at +3.42) violate depth_min
@@ -244,6 +273,8 @@
     control_period: 0.2          # s, MPC sample time Ts (Table II) and lockstep period
     lockstep: false              # true: deterministic sim-time lockstep (the launcher's
                                  # default); false: real time, controllers on 5 Hz timers
+    diagnostics_period: 1.0      # s of wall time between two /diagnostics statuses of a node
+                                 # (a controller reports a change of level at once)
     plausibility:                # the states a REMUS 100 can report (core/state_integrity.py);
                                  # a controller rejects a finite state outside them like a NaN
                                  # one (docs/failure_modes.md); the plant does not use them

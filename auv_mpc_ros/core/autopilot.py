@@ -35,10 +35,12 @@ from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepRe
 from .estimator import DisturbanceKalmanFilter
 from .identified_models import identified_model
 from .models import (
-    depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag)
-from .plants import follow_vehicle_limits
+    depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag,
+    zoh)
+from .plants import follow_vehicle_limits, plant_vehicle
 from .remus100 import linearise, Remus100Plant
 from .vehicle import Commands, Setpoints, VehicleState
+from .vehicle_file import load_vehicle
 
 AXES = ('speed', 'steering', 'depth')
 COMMAND_FIELDS = {'speed': 'thrust', 'steering': 'rudder', 'depth': 'stern_plane'}
@@ -60,13 +62,22 @@ PLANT_MODEL_SOURCES = {'linear': 'paper', 'remus100': 'remus100'}
 
 
 @lru_cache(maxsize=None)
-def _remus100_models(speed: float) -> Dict[str, LinearModel]:
-    return linearise(Remus100Plant(), speed)
+def _remus100_models(speed: float, vehicle: str) -> Dict[str, LinearModel]:
+    return linearise(Remus100Plant(parameters=load_vehicle(vehicle).parameters), speed)
 
 
 def _speed_model(params: Mapping, speed: float) -> LinearModel:
+    """
+    Surge model at ``speed``: with ``model.drag_coefficient`` C (drag C u|u|), R = 2 C u.
+
+    The drag tangent at the flown speed: a fixed tangent (``model.damping``, at
+    1.54 m/s) makes the model 1.5x too damped at 1 m/s on a draggy hull, which
+    costs overshoot on a speed step.
+    """
+    drag = params.get('model.drag_coefficient')
+    damping = params['model.damping'] if drag is None else 2.0 * drag * speed
     # Position is unobservable from u (zero gain): the controller uses the [u] part.
-    return speed_model(params['model.mass'], params['model.damping'],
+    return speed_model(params['model.mass'], damping,
                        params['model.thrust_deduction']).select(['u'])
 
 
@@ -74,12 +85,13 @@ def _fin_model(axis: str) -> Callable[[Mapping, float], LinearModel]:
     """
     Steering or depth model from ``model.source``: the paper's matrices or remus100's.
 
-    The remus100 model is its linearisation at the given surge speed; the paper
-    gives only the one at 1.54 m/s.
+    The remus100 model is the linearisation of the vehicle file ``model.vehicle``
+    (default remus100) at the given surge speed; the paper gives only the one at 1.54 m/s.
     """
     paper = {'steering': steering_model, 'depth': depth_model}[axis]
     sources = {'paper': lambda params, speed: paper(),
-               'remus100': lambda params, speed: _remus100_models(speed)[axis],
+               'remus100': lambda params, speed: _remus100_models(
+                   speed, params.get('model.vehicle', 'remus100'))[axis],
                'identified': lambda params, speed: identified_model(
                    params.get('model.identified_file', ''), axis, speed)}
 
@@ -95,8 +107,9 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
     """
     Copy of the params with the steering and depth MPC models made those of ``plant``.
 
-    The paper's matrices with instantaneous fins and no state filter fly the
-    ``linear`` plant (which is exactly that); ``remus100`` is flown with its
+    The paper's matrices with instantaneous fins, no state filter and the paper's
+    bare MPC (no set-point governor, ride-quality weights or delayed pitch limit)
+    fly the ``linear`` plant (which is exactly that); ``remus100`` is flown with its
     numerical linearisation and the fin lag of ``plant_simulator``
     (the vehicle's ``fin_time_constant``; input limits: see
     :func:`~auv_mpc_ros.core.plants.follow_vehicle_limits`): the
@@ -109,19 +122,49 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
     matched = {node: dict(params) for node, params in params_by_node.items()}
     limits = follow_vehicle_limits(matched)
     lag = 0.0 if plant == 'linear' else limits.fin_time_constant
+    vehicle = matched['plant_simulator'].get('vehicle', 'remus100')
     for axis in ('steering', 'depth'):
         if matched[node_name(axis)].get('model.source') == 'identified':
             continue  # the user's identified model and lag of this very vehicle
         matched[node_name(axis)]['model.source'] = PLANT_MODEL_SOURCES[plant]
         matched[node_name(axis)]['model.actuator_time_constant'] = lag
+        matched[node_name(axis)]['model.vehicle'] = vehicle
     if plant == 'linear':  # the paper's noise-free plant, flown by the paper's bare MPC
         for axis in AXES:
-            matched[node_name(axis)]['estimator.enabled'] = False
+            bare = matched[node_name(axis)]
+            bare['estimator.enabled'] = False
+            bare['mpc.error_max'] = math.inf  # no set-point governor, no ride-quality cost
+            bare['limits.attitude_first_sample'] = 1
+            for name in [name for name in bare if name.startswith(INCREMENT_WEIGHT)]:
+                del bare[name]
+    else:
+        matched[node_name('speed')].update(_speed_model_of(plant_vehicle(
+            matched['plant_simulator']), limits.thrust_time_constant))
     return matched
 
 
+def _speed_model_of(vehicle, thrust_time_constant: float) -> Dict[str, float]:
+    """
+    Speed-model parameters of a 6-DOF vehicle: its surge mass, drag, propeller lag.
+
+    The drag coefficient gives the speed model its tangent at each scheduled
+    speed (``model.damping`` is the one at the nominal speed), and the
+    lag that of the thrust: the shaft-speed lag of an rpm-driven propeller
+    (thrust ~ n^2 has the same small-signal time constant), else the thrust lag.
+    """
+    p = vehicle.parameters
+    lag = p.rpm_time_constant if p.propulsion == 'rpm' else thrust_time_constant
+    return {'model.mass': p.mass - p.X_udot,
+            'model.drag_coefficient': -p.surge_drag_coefficient(),
+            'model.damping': -2.0 * p.surge_drag_coefficient() * NOMINAL_SPEED,
+            'model.thrust_deduction': p.thrust_deduction,
+            'model.actuator_time_constant': lag}
+
+
 def _depth_limits(params: Mapping) -> Tuple[StateLimit, ...]:
-    return (StateLimit('theta', -params['limits.pitch_max'], params['limits.pitch_max']),
+    first = params.get('limits.attitude_first_sample', 1)
+    return (StateLimit('theta', -params['limits.pitch_max'], params['limits.pitch_max'],
+                       first_sample=first),
             StateLimit('z', lower=params['limits.depth_min'],
                        penalty=params['limits.depth_min_penalty']))
 
@@ -133,13 +176,18 @@ class AxisSpec:
     build_model: Callable[[Mapping, float], LinearModel]
     build_state_limits: Callable[[Mapping], Tuple[StateLimit, ...]]
     wrap_output: bool
-    schedulable: bool
+    schedulable: Callable[[Mapping], bool]
+
+
+def _fin_schedulable(params: Mapping) -> bool:
+    return params.get('model.source') in ('remus100', 'identified')
 
 
 AXIS_SPECS = {
-    'speed': AxisSpec(_speed_model, lambda params: (), False, False),
-    'steering': AxisSpec(_fin_model('steering'), lambda params: (), True, True),
-    'depth': AxisSpec(_fin_model('depth'), _depth_limits, False, True),
+    'speed': AxisSpec(_speed_model, lambda params: (), False,
+                      lambda params: 'model.drag_coefficient' in params),
+    'steering': AxisSpec(_fin_model('steering'), lambda params: (), True, _fin_schedulable),
+    'depth': AxisSpec(_fin_model('depth'), _depth_limits, False, _fin_schedulable),
 }
 
 
@@ -206,6 +254,10 @@ class AxisController:
             self.estimator.reset()
 
 
+#: Params prefix of the weights on squared state increments (``mpc.increment_weight.theta``).
+INCREMENT_WEIGHT = 'mpc.increment_weight.'
+
+
 def _require(params: Mapping, names) -> None:
     missing = [name for name in names if name not in params]
     if missing:
@@ -231,8 +283,13 @@ def controller_from_params(axis: str, params: Mapping,
     limit_names = {'lower': 'limits.input_min', 'upper': 'limits.input_max',
                    'rate': 'limits.input_rate_max'}
     _require(params, list(settings_names.values()) + list(limit_names.values()))
+    optional = {'error_max': params.get('mpc.error_max', math.inf),
+                'increment_weights': tuple(
+                    (name[len(INCREMENT_WEIGHT):], weight) for name, weight in sorted(
+                        params.items()) if name.startswith(INCREMENT_WEIGHT))}
     try:
-        settings = MpcSettings(**{key: params[name] for key, name in settings_names.items()})
+        settings = MpcSettings(**{key: params[name] for key, name in settings_names.items()},
+                               **optional)
     except (ValueError, TypeError) as error:
         raise ValueError(f'{node_name(axis)} mpc/control_period parameters: {error}') from None
     try:
@@ -281,8 +338,9 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
     """
     Build the :class:`AxisController` of ``axis`` from its flat params-file section.
 
-    Steering and depth on the remus100 model are scheduled on the surge speeds of
-    ``model.schedule_speeds`` (m/s) when given; the paper's model has one speed.
+    Steering and depth on the remus100 model, and speed with a drag coefficient, are
+    scheduled on the surge speeds of ``model.schedule_speeds`` (m/s) when given; the
+    paper's models have one speed.
     """
     controller = controller_from_params(axis, params)
     setpoint_range = (params.get('setpoint.min', -math.inf), params.get('setpoint.max', math.inf))
@@ -290,8 +348,7 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
         raise ValueError(f'{node_name(axis)}: need setpoint.min < setpoint.max, got '
                          f'{setpoint_range}')
     speeds = params.get('model.schedule_speeds', ())
-    if not (AXIS_SPECS[axis].schedulable
-            and params.get('model.source') in ('remus100', 'identified')):
+    if not AXIS_SPECS[axis].schedulable(params):
         speeds = ()
     if not all(isinstance(s, (int, float)) and 0.3 <= s <= 3.0 for s in speeds):
         raise ValueError(f'{node_name(axis)}: model.schedule_speeds must be surge speeds in '
@@ -299,6 +356,10 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
     schedule = {float(s): controller_from_params(axis, params, float(s)) for s in speeds}
     return AxisController(axis, controller, setpoint_range, schedule,
                           _estimator_from_params(axis, params, controller))
+
+
+#: Per axis: the velocity state measured over ground, and the states its current moves.
+CURRENT_STATES = {'steering': ('v', ()), 'depth': ('w', ('z',))}
 
 
 def _estimator_from_params(axis: str, params: Mapping,
@@ -310,11 +371,24 @@ def _estimator_from_params(axis: str, params: Mapping,
     names = [f'estimator.measurement_std.{state}' for state in model.state_names]
     _require(params, names + ['estimator.process_std', 'estimator.disturbance_std'])
     wrapped = controller.output_index if controller.wrap_output else None
+    current_std = params.get('estimator.current_std', 0.0)
+    current = {}
+    if axis in CURRENT_STATES and current_std > 0.0:
+        velocity, integrators = CURRENT_STATES[axis]
+        current = {'current_state': model.state_index(velocity), 'current_std': current_std,
+                   'current_integrators': tuple(model.state_index(s) for s in integrators)}
+    if axis == 'speed' and params.get('model.actuator_time_constant', 0.0) > 0.0:
+        # d is a force (the drag error of the speed model's tangent away from its
+        # speed) acting where the thrust acts, not a bias of the measured thrust.
+        effect = np.array(model.A[:, -1])
+        effect[-1] = 0.0
+        current['disturbance_input'] = zoh(model.A, effect,
+                                           controller.settings.sample_time)[1][:, 0]
     try:
         return DisturbanceKalmanFilter(
             model.discretise(controller.settings.sample_time),
             [params[name] for name in names], params['estimator.process_std'],
-            params['estimator.disturbance_std'], wrapped_state=wrapped)
+            params['estimator.disturbance_std'], wrapped_state=wrapped, **current)
     except (ValueError, TypeError) as error:
         raise ValueError(f'{node_name(axis)} estimator.* parameters: {error}') from None
 

@@ -58,7 +58,9 @@ class Trajectory:
     held over [t_k, t_k + Ts) (thrust N, rudder rad, stern plane rad), and
     per axis in :data:`~auv_mpc_ros.core.autopilot.AXES` order ``status``
     (StepStatus value), ``solve_time`` (s), ``active_constraints`` and
-    ``slack`` (state-constraint softening).  ``final_state`` is the true
+    ``slack`` (state-constraint softening), and ``unreachable`` (the set point
+    reported unreachable, the input pinned at a limit; all False if not logged).
+    ``final_state`` is the true
     state at t_n = n Ts, after the last command.
     """
 
@@ -77,10 +79,16 @@ class Trajectory:
     slack: np.ndarray
     final_state: np.ndarray
     wall_time: float = field(default=0.0)
+    unreachable: Optional[np.ndarray] = None
 
     #: Names of the per-instant arrays, in the order :meth:`same_as` compares them.
     ARRAYS = ('time', 'state', 'measured', 'setpoints', 'commands', 'status',
               'active_constraints', 'slack', 'final_state')
+
+    def __post_init__(self):
+        if self.unreachable is None:  # a log without the flags (e.g. from diagnostics)
+            object.__setattr__(self, 'unreachable',
+                               np.zeros(self.status.shape, dtype=bool))
 
     @property
     def n_steps(self) -> int:
@@ -200,6 +208,7 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     state_log, measured_log, command_log = log['state'], log['measured'], log['commands']
     status_log, solve_log = log['status'], log['solve_time']
     active_log, slack_log = log['active_constraints'], log['slack']
+    unreachable_log = np.zeros((n, len(AXES)), dtype=bool)
     report_every = max(1, n // PROGRESS_REPORTS)
 
     start = wall_clock.perf_counter()
@@ -224,13 +233,15 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
             solve_log[k, j] = result.solve_time
             active_log[k, j] = result.active_constraints
             slack_log[k, j] = result.slack
+            unreachable_log[k, j] = result.unreachable
         state = plant.step(commands, period)
         if progress is not None and ((k + 1) % report_every == 0 or k + 1 == n):
             progress(k + 1, n)
     wall_time = wall_clock.perf_counter() - start
     return Trajectory(
         scenario=scenario, plant_name=plant_name, control_period=period, plant_dt=plant.dt,
-        time=times, final_state=state.to_array(), wall_time=wall_time, **log)
+        time=times, final_state=state.to_array(), wall_time=wall_time,
+        unreachable=unreachable_log, **log)
 
 
 def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optional[str] = None,
