@@ -23,7 +23,7 @@ import time
 from auv_mpc_ros.campaign.cli import main, run_campaign
 from auv_mpc_ros.campaign.results import (
     comparable, nearest_rank, RESULTS_FILE, ResultsTable, summarise)
-from auv_mpc_ros.campaign.runs import fin_reversals, fly, make_context, STATUS_ERROR, STATUS_OK
+from auv_mpc_ros.campaign.runs import fly, make_context, STATUS_ERROR, STATUS_OK
 from auv_mpc_ros.campaign.spec import load_spec, spec_from_dict
 import numpy as np
 import pyarrow.parquet as pq
@@ -130,7 +130,6 @@ def test_summary_statistics_are_nearest_rank_and_never_is_worst():
     assert stats['runs'] == 4 and stats['failed'] == 0.25
     assert stats['depth.settling_time'] == (60.0, np.inf, np.inf)
     assert stats['depth.settling_time.never'] == pytest.approx(1.0 / 3.0)
-    assert fin_reversals(np.array([0.0, 0.1, 0.2, 0.1, 0.1, 0.2, 0.2005])) == 2
 
 
 def _write_spec(folder: Path) -> Path:

@@ -46,10 +46,10 @@ SUMMARY_METRICS = (
     ('depth.settling_time', 'depth settling', 's'),
     ('depth.overshoot', 'depth overshoot', 'm'),
     ('depth.state_peak', 'peak pitch', 'rad'),
-    ('depth.fin_reversals', 'stern-plane reversals', ''),
+    ('depth.reversals', 'stern-plane reversals', ''),
     ('steering.settling_time', 'heading settling', 's'),
     ('steering.overshoot', 'heading overshoot', 'rad'),
-    ('steering.fin_reversals', 'rudder reversals', ''),
+    ('steering.reversals', 'rudder reversals', ''),
     ('speed.settling_time', 'speed settling', 's'),
 )
 #: Step metrics: where the run had a step (``<axis>.step_size``), a missing value means
@@ -65,7 +65,6 @@ def schema(spec: CampaignSpec) -> pa.Schema:
     fields += [pa.field(f'p.{p.name}', pa.float64()) for p in spec.perturbations]
     fields += [pa.field('status', pa.string()), pa.field('error', pa.string())]
     fields += [pa.field(f'{axis}.{name}', pa.float64()) for axis in AXES for name in METRICS]
-    fields += [pa.field(f'{axis}.fin_reversals', pa.float64()) for axis in ('steering', 'depth')]
     fields += [pa.field('depth.max_depth', pa.float64())]
     fields += [pa.field(f'trace.{name}', pa.list_(pa.float64())) for name in TRACE_FIELDS]
     fields += [pa.field('wall_time', pa.float64()), pa.field('cpu_time', pa.float64()),

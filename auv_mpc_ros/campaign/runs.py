@@ -45,14 +45,11 @@ STATUS_OK, STATUS_DIVERGED, STATUS_ERROR = 'ok', 'diverged', 'error'
 TRACE_FIELDS = {'depth': 'down', 'pitch': 'pitch', 'heading': 'yaw', 'speed': 'u'}
 TRACE_PERIOD = 1.0
 
-#: Fin moves (rad per control period) below this do not count as a direction change.
-REVERSAL_THRESHOLD = 1e-3
-
 #: Axis metrics kept as columns ``<axis>.<metric>`` (AxisMetrics fields).
 METRICS = ('step_size', 'rise_time', 'settling_time', 'overshoot', 'overshoot_percent',
            'steady_state_error', 'iae', 'rms_error', 'max_abs_error', 'control_effort',
            'peak_input', 'input_violations', 'rate_violations', 'state_violations',
-           'state_peak')
+           'state_peak', 'reversals', 'hold_excursion')
 
 #: Columns that depend on the machine, not on the run (left out of equality checks).
 TIMING_COLUMNS = ('wall_time', 'cpu_time', 'worker')
@@ -77,18 +74,6 @@ def make_context(spec: CampaignSpec) -> CampaignContext:
                  for name in spec.scenarios for plant in spec.plants}
     return CampaignContext(spec.fingerprint, spec.params(), scenarios, spec.contenders,
                            spec.duration)
-
-
-def fin_reversals(command: np.ndarray, threshold: float = REVERSAL_THRESHOLD) -> int:
-    """
-    Count the direction reversals of a fin command (rad): servo wear and chatter.
-
-    Moves smaller than ``threshold`` (rad per period) are ignored; a reversal is a
-    move whose sign differs from that of the previous counted move.
-    """
-    moves = np.diff(np.asarray(command, dtype=float))
-    signs = np.sign(moves[np.abs(moves) > threshold])
-    return int(np.count_nonzero(signs[1:] != signs[:-1]))
 
 
 #: Autopilots built by this worker process, by (campaign, contender, plant).
@@ -133,8 +118,6 @@ def _metric_columns(trajectory: Trajectory, limits) -> Dict[str, Any]:
         for name in METRICS:
             value = values[name]
             row[f'{axis}.{name}'] = None if value is None else float(value)
-    for axis in ('steering', 'depth'):
-        row[f'{axis}.fin_reversals'] = float(fin_reversals(trajectory.command(axis)))
     row['depth.max_depth'] = float(np.max(trajectory.output('depth')))
     return row
 
