@@ -33,7 +33,6 @@ from .classical import classical_law
 from .continuous import continuous_from_params
 from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
 from .estimator import DisturbanceKalmanFilter
-from .identified_models import identified_model
 from .models import (
     depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag,
     zoh)
@@ -87,6 +86,13 @@ def _speed_model(params: Mapping, speed: float) -> LinearModel:
                        params['model.thrust_deduction']).select(['u'])
 
 
+def _identified_model(params: Mapping, axis: str, speed: float) -> LinearModel:
+    # Imported here: identification needs scipy.optimize and scipy.signal (~0.5 s of
+    # start-up), which only a controller flying an identified model uses.
+    from .identified_models import identified_model
+    return identified_model(params.get('model.identified_file', ''), axis, speed)
+
+
 def _fin_model(axis: str) -> Callable[[Mapping, float], LinearModel]:
     """
     Steering or depth model from ``model.source``: the paper's matrices or remus100's.
@@ -98,8 +104,7 @@ def _fin_model(axis: str) -> Callable[[Mapping, float], LinearModel]:
     sources = {'paper': lambda params, speed: paper(),
                'remus100': lambda params, speed: _remus100_models(
                    speed, params.get('model.vehicle', 'remus100'))[axis],
-               'identified': lambda params, speed: identified_model(
-                   params.get('model.identified_file', ''), axis, speed)}
+               'identified': lambda params, speed: _identified_model(params, axis, speed)}
 
     def build(params: Mapping, speed: float) -> LinearModel:
         source = params['model.source']
