@@ -19,6 +19,7 @@ The launcher's ``--processes`` mode: each node a child process, over DDS on loop
 The mission runs in the launcher and logs the run from the topics.
 """
 
+import os
 from pathlib import Path
 import signal
 import subprocess
@@ -33,7 +34,7 @@ from auv_mpc_ros.launcher.composition import node_overrides
 from auv_mpc_ros.launcher.mission import Mission
 from auv_mpc_ros.launcher.run import Run, spin
 from auv_mpc_ros.launcher.survey import add_guidance
-from auv_mpc_ros.nodes.params import PLANT_NODE
+from auv_mpc_ros.nodes.params import LAUNCHER_PID_ENV, PLANT_NODE
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
@@ -119,9 +120,10 @@ def run_processes(run: Run, context: Context) -> float:
                 add_guidance(executor, nodes, context, run.params_file, run.survey,
                              run.args.sim_time, run.args.namespace)
             params_file = child_params_file(run, Path(folder))
+            environment = dict(os.environ, **{LAUNCHER_PID_ENV: str(os.getpid())})
             for name in CHILD_COMMANDS:
                 children.append(subprocess.Popen(child_command(name, run, params_file),
-                                                 start_new_session=True))
+                                                 start_new_session=True, env=environment))
             wall_time = spin(run, executor, mission)
         finally:
             stop_children(children)  # before the params file goes

@@ -22,8 +22,10 @@ Also here: the helpers that run the nodes (:func:`run_node`, :func:`spin_until`,
 :func:`params_files`).
 """
 
+import ctypes
 from dataclasses import dataclass, replace
 import math
+import os
 from pathlib import Path
 import re
 import signal
@@ -520,6 +522,28 @@ def check_ros_arguments(args: Optional[Sequence[str]] = None) -> None:
             qos.checked_namespace(rule.split(':=', 1)[-1])
 
 
+#: Environment variable naming the launcher process of a node it started (``--processes``).
+LAUNCHER_PID_ENV = 'AUV_MPC_LAUNCHER_PID'
+_PR_SET_PDEATHSIG = 1  # prctl(2) option: the signal a process gets when its parent dies
+
+
+def stop_with_launcher() -> None:
+    """
+    End this node (SIGTERM) when the launcher that started it dies, however it dies.
+
+    A child of ``auv_mpc_launch --processes`` runs in a session of its own (a
+    Ctrl-C in the terminal reaches only the launcher, which stops its children
+    itself), so a launcher killed with SIGKILL would leave a vehicle flying with
+    nobody watching.  Linux only (prctl); no effect without :data:`LAUNCHER_PID_ENV`.
+    """
+    launcher = os.environ.get(LAUNCHER_PID_ENV, '')
+    if not launcher.isdigit() or not sys.platform.startswith('linux'):
+        return
+    ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != int(launcher):  # it died before the prctl
+        os.kill(os.getpid(), signal.SIGTERM)
+
+
 def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
     """
     Spin the node ``factory()`` builds until SIGINT / SIGTERM; return the exit code.
@@ -536,6 +560,7 @@ def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
     stop = []
     previous = {signum: signal.signal(signum, lambda *_: stop.append(True))
                 for signum in (signal.SIGINT, signal.SIGTERM)}
+    stop_with_launcher()
     executor = node = None
     try:
         check_ros_arguments(args)
