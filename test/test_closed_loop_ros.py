@@ -126,6 +126,7 @@ def test_processes_over_dds_reach_a_depth_setpoint(tmp_path):
     _, err = process.communicate(timeout=120)
     assert process.returncode == 0, err
     assert 'Traceback' not in err
+    assert 'unknown parameter' not in err  # the children's params file names declared ones
     table = read_csv(tmp_path / 'trajectory.csv')
     assert table['time'].shape == (200,)
     # The log is best effort across processes (a lagging subscriber loses samples).
@@ -182,6 +183,28 @@ def test_launcher_shuts_down_cleanly_on_a_signal(tmp_path, mode, stop):
     assert not [child for child in children if alive(child)]
     assert 'Traceback' not in ''.join(chunks), ''.join(chunks)
     assert (tmp_path / 'trajectory.csv').is_file()
+
+
+def test_the_children_stop_when_the_launcher_is_killed(tmp_path):
+    process = launch('--processes', '--plant', 'linear', '--depth', '5', '--real-time',
+                     '--out', str(tmp_path), '--quiet')
+    children = []
+    try:
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline and len(children) < 4 and process.poll() is None:
+            children = children_of(process.pid)
+            time.sleep(0.1)
+        assert len(children) == 4, process.poll()
+    finally:
+        process.kill()  # SIGKILL: the launcher cannot stop its children itself
+        process.communicate(timeout=60)
+    deadline = time.monotonic() + 60.0
+    while time.monotonic() < deadline and any(alive(child) for child in children):
+        time.sleep(0.1)
+    left = [child for child in children if alive(child)]
+    for child in left:
+        os.kill(child, signal.SIGKILL)
+    assert not left
 
 
 class StderrWatch:

@@ -144,7 +144,8 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
         for axis in AXES:
             bare = matched[node_name(axis)]
             bare['estimator.enabled'] = False
-            bare['limits.attitude_first_sample'] = 1
+            if 'limits.attitude_first_sample' in bare:  # depth: the pitch limit from sample 1
+                bare['limits.attitude_first_sample'] = 1
             bare['mpc.error_max'] = 0.0  # no set-point governor
             for name in [name for name in bare if name.startswith(INCREMENT_WEIGHT)]:
                 bare[name] = 0.0  # no ride-quality cost
