@@ -212,6 +212,16 @@ def test_the_5_hz_timer_flies_into_the_failsafe_when_the_states_stop(ros):
                if s.name == name and 'holding' in s.message)
 
 
+def test_a_controller_that_never_hears_its_plant_says_so_in_the_log(ros):
+    probe = Probe(ros)
+    node = ros.add(ControllerNode('depth', namespace=ros.ns, context=ros.context))
+    probe.setpoints['depth'].publish(Float64(data=10.0))
+    assert probe.logged(node, Log.WARN, 'no state after')
+    assert node.state is None and not probe.commands['depth']
+    line = [log.msg for log in probe.logs if 'no state after' in log.msg][-1]
+    assert f'{ros.ns}/odom has 1 publisher(s)' in line  # the probe's, silent
+
+
 def test_bad_states_are_counted_and_reported_warn_until_a_good_one(ros):
     probe = Probe(ros)
     node = controller(ros, 'steering')

@@ -155,6 +155,7 @@ class ControllerNode(Node):
             Float64MultiArray, qos.STEP_TOPICS[axis], qos.STEP_QOS)
         self._last_report = (None, -math.inf)  # (level, message), wall time of /diagnostics
         self._throttle_diagnostics = False
+        self._started = time.monotonic()
         self.timer = None if self.lockstep else self.create_timer(
             self.control_period, self._guarded_step)
         self.create_timer(_GRAPH_PERIOD, self.check_graph,
@@ -183,6 +184,7 @@ class ControllerNode(Node):
         if self.state is None:
             self._publish_diagnostics(DiagnosticStatus.WARN,
                                       '; '.join(['waiting for state'] + self._problems()))
+            self._warn_no_state()
             return None
         age = self._state_age()
         grade = freshness(age, self.control_period, self.params['failsafe.hold_periods'],
@@ -272,6 +274,18 @@ class ControllerNode(Node):
 
     def _actuator(self) -> float:
         return getattr(self.state, self.controller.command_field)
+
+    def _warn_no_state(self) -> None:
+        # A node that never hears its plant (not started, another namespace, DDS discovery
+        # failing on an overloaded machine) must say so where the user looks: the log.
+        waited = time.monotonic() - self._started
+        if waited > self.params['failsafe.stale_periods'] * self.control_period:
+            odom, actuators = (self.resolve_topic_name(topic)
+                               for topic in (qos.ODOM_TOPIC, qos.ACTUATORS_TOPIC))
+            self.get_logger().warn(
+                f'no state after {waited:.1f} s: nothing commanded; {odom} has '
+                f'{self.count_publishers(odom)} publisher(s), {actuators} '
+                f'{self.count_publishers(actuators)}', throttle_duration_sec=_WARN_PERIOD)
 
     def _failsafe_reason(self, grade: Freshness, age: float) -> Tuple[Optional[Failsafe], str]:
         if grade is Freshness.FAILSAFE:
