@@ -58,13 +58,12 @@ from dataclasses import dataclass
 import hashlib
 import itertools
 import json
-import math
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 import zlib
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
-from auv_mpc_ros.core.config import load_params, read_yaml
+from auv_mpc_ros.core.config import load_params, read_number, read_yaml
 from auv_mpc_ros.core.plants import PLANTS
 from auv_mpc_ros.core.scenarios import load_scenario_table, SETPOINT_NAMES
 import numpy as np
@@ -151,23 +150,16 @@ class Perturbation:
                                                    list(self.args))
 
 
-def _number(value: Any, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) \
-            or not math.isfinite(value):
-        raise ValueError(f'{what} must be a finite number, got {value!r}')
-    return float(value)
-
-
 def _perturbation(name: str, data: Any) -> Perturbation:
     if not isinstance(data, Mapping):
-        return Perturbation(name, 'constant', (_number(data, f'perturbation {name!r}'),))
+        return Perturbation(name, 'constant', (read_number(data, f'perturbation {name!r}'),))
     if len(data) != 1 or next(iter(data)) not in DISTRIBUTIONS:
         raise ValueError(f'perturbation {name!r}: give a number or one of '
                          f'{sorted(DISTRIBUTIONS)} with its arguments, got {dict(data)}')
     kind, args = next(iter(data.items()))
     if not isinstance(args, (list, tuple)):
         raise ValueError(f'perturbation {name!r}: {kind} needs a list of numbers, got {args!r}')
-    args = [_number(arg, f'perturbation {name!r} argument') for arg in args]
+    args = [read_number(arg, f'perturbation {name!r} argument') for arg in args]
     DISTRIBUTIONS[kind][0](args, name)
     return Perturbation(name, kind, tuple(args))
 
@@ -349,7 +341,7 @@ def spec_from_dict(document: Mapping[str, Any], base: Optional[Path] = None) -> 
                           for name, data in perturbations_data.items())
     duration = document.get('duration')
     if duration is not None:
-        duration = _number(duration, 'duration')
+        duration = read_number(duration, 'duration')
     return CampaignSpec(
         name=str(document['name']), seed=seed, runs_per_cell=runs, scenarios=scenarios,
         plants=plants, contenders=contenders, perturbations=perturbations,

@@ -38,11 +38,12 @@ the nearest known key.
 
 import difflib
 import logging
+import math
 import os
 from pathlib import Path
 import re
 import sys
-from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import yaml
 
@@ -259,3 +260,26 @@ def load_params(path: Optional[os.PathLike] = None,
         params[node] = {**values, **{name: value for name, value in given.items()
                                      if name in values}}
     return params
+
+
+def read_number(value: Any, what: str, finite: bool = True) -> float:
+    """
+    Return a number read from a file as a float.
+
+    ValueError naming ``what`` when ``value`` is not an int or float (a bool is
+    not a number here), or, with ``finite``, is NaN or infinite.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f'{what} must be a number, got {value!r}')
+    if finite and not math.isfinite(value):
+        raise ValueError(f'{what} must be finite, got {value}')
+    return float(value)
+
+
+def check_keys(data: Any, allowed: set, what: str) -> None:
+    """Raise ValueError naming ``what`` unless ``data`` is a map whose keys are all ``allowed``."""
+    if not isinstance(data, Mapping):
+        raise ValueError(f'{what} must be a map, got {data!r}')
+    unknown = set(data) - allowed
+    if unknown:
+        raise ValueError(f'{what}: unknown keys {sorted(unknown)}; allowed {sorted(allowed)}')

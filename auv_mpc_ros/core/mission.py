@@ -32,7 +32,7 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import yaml
 
-from .config import default_params_file
+from .config import check_keys, default_params_file, read_number
 from .guidance import build_legs, Waypoint
 
 #: WGS-84 semi-major axis (m) and first eccentricity squared.
@@ -140,29 +140,13 @@ def lawnmower(origin: Tuple[float, float], heading: float, line_length: float,
                                f'{line_spacing:g} m apart, at {depth:g} m, {speed:g} m/s')
 
 
-def _number(value: Any, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f'{what} must be a number, got {value!r}')
-    if not math.isfinite(value):
-        raise ValueError(f'{what} must be finite, got {value}')
-    return float(value)
-
-
-def _check_keys(data: Any, allowed: set, what: str) -> None:
-    if not isinstance(data, Mapping):
-        raise ValueError(f'{what} must be a map, got {data!r}')
-    unknown = set(data) - allowed
-    if unknown:
-        raise ValueError(f'{what}: unknown keys {sorted(unknown)}; allowed {sorted(allowed)}')
-
-
 def _origin(data: Any, what: str) -> Optional[Tuple[float, float]]:
     if data is None:
         return None
-    _check_keys(data, set(_GEODETIC), what)
+    check_keys(data, set(_GEODETIC), what)
     if set(data) != set(_GEODETIC):
         raise ValueError(f'{what} needs latitude and longitude (degrees)')
-    return tuple(_number(data[key], f'{what} {key}') for key in _GEODETIC)
+    return tuple(read_number(data[key], f'{what} {key}') for key in _GEODETIC)
 
 
 def waypoint_from_row(row: Mapping[str, Any], what: str,
@@ -176,23 +160,23 @@ def waypoint_from_row(row: Mapping[str, Any], what: str,
     :param origin: (latitude, longitude) in degrees for geodetic rows.
     :param defaults: depth and speed of rows without them.
     """
-    _check_keys(row, {*_LOCAL, *_GEODETIC, 'depth', 'speed'}, what)
+    check_keys(row, {*_LOCAL, *_GEODETIC, 'depth', 'speed'}, what)
     values = {**(defaults or {}), **{key: row[key] for key in row if row[key] is not None}}
     local, geodetic = set(_LOCAL) & set(values), set(_GEODETIC) & set(values)
     if geodetic and not local and set(_GEODETIC) <= geodetic:
         if origin is None:
             raise ValueError(f'{what}: latitude/longitude waypoints need an origin')
         north, east = local_from_geodetic(
-            *(_number(values[key], f'{what} {key}') for key in _GEODETIC), *origin)
+            *(read_number(values[key], f'{what} {key}') for key in _GEODETIC), *origin)
     elif local == set(_LOCAL) and not geodetic:
-        north, east = (_number(values[key], f'{what} {key}') for key in _LOCAL)
+        north, east = (read_number(values[key], f'{what} {key}') for key in _LOCAL)
     else:
         raise ValueError(f'{what}: give north and east (m) or latitude and longitude (deg)')
     missing = {'depth', 'speed'} - set(values)
     if missing:
         raise ValueError(f'{what}: missing {sorted(missing)} (or a mission-wide default)')
-    return Waypoint(north, east, _number(values['depth'], f'{what} depth'),
-                    _number(values['speed'], f'{what} speed'))
+    return Waypoint(north, east, read_number(values['depth'], f'{what} depth'),
+                    read_number(values['speed'], f'{what} speed'))
 
 
 def mission_from_dict(data: Any, name: str) -> Mission:
@@ -202,23 +186,23 @@ def mission_from_dict(data: Any, name: str) -> Mission:
     :param data: the map.
     :param name: mission name unless the map gives one.
     """
-    _check_keys(data, _MISSION_KEYS, f'mission {name!r}')
+    check_keys(data, _MISSION_KEYS, f'mission {name!r}')
     name = str(data.get('name', name))
     description = str(data.get('description', ''))
     if ('waypoints' in data) == ('lawnmower' in data):
         raise ValueError(f'mission {name!r}: give either waypoints or lawnmower')
     if 'lawnmower' in data:
         pattern = data['lawnmower']
-        _check_keys(pattern, _LAWNMOWER_KEYS, f'mission {name!r} lawnmower')
+        check_keys(pattern, _LAWNMOWER_KEYS, f'mission {name!r} lawnmower')
         missing = _LAWNMOWER_KEYS - set(pattern)
         if missing:
             raise ValueError(f'mission {name!r} lawnmower: missing {sorted(missing)}')
         origin = pattern['origin']
         if not isinstance(origin, (list, tuple)) or len(origin) != 2:
             raise ValueError(f'mission {name!r} lawnmower origin must be [north, east] (m)')
-        arguments = {key: _number(pattern[key], f'lawnmower {key}')
+        arguments = {key: read_number(pattern[key], f'lawnmower {key}')
                      for key in _LAWNMOWER_KEYS - {'origin', 'lines'}}
-        mission = lawnmower(tuple(_number(v, 'lawnmower origin') for v in origin),
+        mission = lawnmower(tuple(read_number(v, 'lawnmower origin') for v in origin),
                             lines=pattern['lines'], name=name, **arguments)
         return Mission(name, mission.waypoints, mission.lines,
                        description or mission.description)
@@ -226,7 +210,7 @@ def mission_from_dict(data: Any, name: str) -> Mission:
     if not isinstance(rows, list):
         raise ValueError(f'mission {name!r}: waypoints must be a list of maps')
     origin = _origin(data.get('origin'), f'mission {name!r} origin')
-    defaults = {key: _number(data[key], f'mission {name!r} {key}')
+    defaults = {key: read_number(data[key], f'mission {name!r} {key}')
                 for key in ('depth', 'speed') if key in data}
     waypoints = [waypoint_from_row(row, f'mission {name!r} waypoint {index}', origin, defaults)
                  for index, row in enumerate(rows)]

@@ -34,7 +34,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 import numpy as np
 import yaml
 
-from .config import default_params_file, read_yaml
+from .config import check_keys, default_params_file, read_number, read_yaml
 from .vehicle import Setpoints
 
 SCENARIOS_FILE_NAME = 'scenarios.yaml'
@@ -181,29 +181,16 @@ def default_scenarios_file() -> Path:
     return default_params_file().with_name(SCENARIOS_FILE_NAME)
 
 
-def _number(value: Any, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f'{what} must be a number, got {value!r}')
-    return float(value)
-
-
-def _check_keys(data: Mapping, allowed: set, what: str) -> None:
-    if not isinstance(data, Mapping):
-        raise ValueError(f'{what} must be a map, got {data!r}')
-    unknown = set(data) - allowed
-    if unknown:
-        raise ValueError(f'{what}: unknown keys {sorted(unknown)}; allowed {sorted(allowed)}')
-
-
 def _parse_steps(data: Any, what: str) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
     if not isinstance(data, (list, tuple)):
-        value = _number(data, what)
+        value = read_number(data, what, finite=False)
         return (0.0,), (value,)
     pairs = []
     for item in data:
         if not isinstance(item, (list, tuple)) or len(item) != 2:
             raise ValueError(f'{what}: steps must be [time, value] pairs, got {item!r}')
-        pairs.append((_number(item[0], f'{what} step time'), _number(item[1], f'{what} value')))
+        pairs.append((read_number(item[0], f'{what} step time', finite=False),
+                      read_number(item[1], f'{what} value', finite=False)))
     if not pairs:
         raise ValueError(f'{what}: empty step list')
     return tuple(p[0] for p in pairs), tuple(p[1] for p in pairs)
@@ -219,15 +206,15 @@ def parse_axis_schedule(data: Any, what: str = 'set point') -> AxisSchedule:
     :param what: name used in error messages.
     """
     if isinstance(data, Mapping):
-        _check_keys(data, _AXIS_KEYS, what)
+        check_keys(data, _AXIS_KEYS, what)
         times, values = _parse_steps(data.get('steps', 0.0), what)
         sine = data.get('sine')
         if sine is not None:
-            _check_keys(sine, _SINE_KEYS, f'{what} sine')
+            check_keys(sine, _SINE_KEYS, f'{what} sine')
             missing = {'amplitude', 'period'} - set(sine)
             if missing:
                 raise ValueError(f'{what} sine: missing {sorted(missing)}')
-            sine = Sine(**{key: _number(value, f'{what} sine {key}')
+            sine = Sine(**{key: read_number(value, f'{what} sine {key}', finite=False)
                            for key, value in sine.items()})
         return AxisSchedule(times, values, sine)
     times, values = _parse_steps(data, what)
@@ -237,7 +224,7 @@ def parse_axis_schedule(data: Any, what: str = 'set point') -> AxisSchedule:
 def _merge(base: Mapping, override: Optional[Mapping], what: str) -> Dict[str, Any]:
     if override is None:
         return dict(base)
-    _check_keys(override, set(SETPOINT_NAMES), what)
+    check_keys(override, set(SETPOINT_NAMES), what)
     return {**base, **override}
 
 
@@ -251,25 +238,26 @@ def scenario_from_dict(name: str, data: Mapping, plant: Optional[str] = None) ->
     :param plant: plant name whose overrides apply (None: the base scenario).
     """
     what = f'scenario {name!r}'
-    _check_keys(data, _SCENARIO_KEYS, what)
+    check_keys(data, _SCENARIO_KEYS, what)
     plants = data.get('plants') or {}
     if not isinstance(plants, Mapping):
         raise ValueError(f'{what}: plants must be a map of plant name to overrides')
     override = plants.get(plant) or {}
-    _check_keys(override, _OVERRIDE_KEYS, f'{what} plants.{plant}')
+    check_keys(override, _OVERRIDE_KEYS, f'{what} plants.{plant}')
     if 'duration' not in data:
         raise ValueError(f'{what}: missing duration')
-    duration = _number(override.get('duration', data['duration']), f'{what} duration')
+    duration = read_number(override.get('duration', data['duration']), f'{what} duration',
+                           finite=False)
     initial = data.get('initial') or {}
-    _check_keys(initial, set(SETPOINT_NAMES), f'{what} initial')
+    check_keys(initial, set(SETPOINT_NAMES), f'{what} initial')
     initial = _merge(initial, override.get('initial'), f'{what} plants.{plant}.initial')
     missing = set(SETPOINT_NAMES) - set(initial)
     if missing:
         raise ValueError(f'{what}: initial needs {sorted(missing)}')
-    initial = Setpoints(**{key: _number(initial[key], f'{what} initial {key}')
+    initial = Setpoints(**{key: read_number(initial[key], f'{what} initial {key}', finite=False)
                            for key in SETPOINT_NAMES})
     setpoints = data.get('setpoints') or {}
-    _check_keys(setpoints, set(SETPOINT_NAMES), f'{what} setpoints')
+    check_keys(setpoints, set(SETPOINT_NAMES), f'{what} setpoints')
     setpoints = _merge(setpoints, override.get('setpoints'), f'{what} plants.{plant}.setpoints')
     schedule = Schedule(**{
         key: (parse_axis_schedule(setpoints[key], f'{what} {key}') if key in setpoints
@@ -323,13 +311,13 @@ def _schedule_from_rows(rows: list, initial: Setpoints, path: os.PathLike) -> Sc
     times = []
     columns = {key: [] for key in SETPOINT_NAMES}
     for number, row in enumerate(rows, start=1):
-        _check_keys(row, {'time', *SETPOINT_NAMES}, f'{path} row {number}')
+        check_keys(row, {'time', *SETPOINT_NAMES}, f'{path} row {number}')
         if 'time' not in row:
             raise ValueError(f'{path} row {number}: missing time')
-        times.append(_number(row['time'], f'{path} row {number} time'))
+        times.append(read_number(row['time'], f'{path} row {number} time', finite=False))
         for key in SETPOINT_NAMES:
             if row.get(key) is not None:
-                current[key] = _number(row[key], f'{path} row {number} {key}')
+                current[key] = read_number(row[key], f'{path} row {number} {key}', finite=False)
             columns[key].append(current[key])
     if times[0] > 0.0:
         times.insert(0, 0.0)
