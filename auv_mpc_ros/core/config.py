@@ -36,6 +36,7 @@ declare; keys the defaults do not know are ignored with a warning that names
 the nearest known key.
 """
 
+import csv
 import difflib
 import logging
 import math
@@ -283,3 +284,35 @@ def check_keys(data: Any, allowed: set, what: str) -> None:
     unknown = set(data) - allowed
     if unknown:
         raise ValueError(f'{what}: unknown keys {sorted(unknown)}; allowed {sorted(allowed)}')
+
+
+def read_csv_rows(path: os.PathLike, header: str) -> List[Dict[str, float]]:
+    """
+    Read a CSV file of numbers into one ``{column: value}`` map per row.
+
+    Lines starting with ``#`` are comments, and empty cells are left out of their
+    row.  ValueError naming the file and row for an empty file (``header`` says
+    which columns were expected), a row with too many cells or a cell that is not
+    a number.
+    """
+    with open(path, newline='') as stream:
+        reader = csv.DictReader(row for row in stream if not row.lstrip().startswith('#'))
+        if reader.fieldnames is None:
+            raise ValueError(f'{path}: empty CSV; expected a header {header}')
+        rows = []
+        for number, row in enumerate(reader, start=1):
+            if None in row:
+                raise ValueError(f'{path} row {number}: more cells than header columns')
+            parsed = {}
+            for key, cell in row.items():
+                key = key.strip()
+                cell = (cell or '').strip()
+                if not cell:
+                    continue
+                try:
+                    parsed[key] = float(cell)
+                except ValueError:
+                    raise ValueError(
+                        f'{path} row {number}: {key} = {cell!r} is not a number') from None
+            rows.append(parsed)
+    return rows

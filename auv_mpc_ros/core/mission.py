@@ -23,16 +23,15 @@ approximation, good to centimetres over a few kilometres).  Depth in m
 that waypoint.  Formats: docs/guidance.md.
 """
 
-import csv
 from dataclasses import dataclass, field
 import math
 import os
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Tuple
+from typing import Any, Mapping, Optional, Tuple
 
 import yaml
 
-from .config import check_keys, default_params_file, read_number
+from .config import check_keys, default_params_file, read_csv_rows, read_number
 from .guidance import build_legs, Waypoint
 
 #: WGS-84 semi-major axis (m) and first eccentricity squared.
@@ -217,28 +216,6 @@ def mission_from_dict(data: Any, name: str) -> Mission:
     return Mission(name, tuple(waypoints), description=description)
 
 
-def _csv_rows(path: Path) -> List[Dict[str, float]]:
-    with open(path, newline='') as stream:
-        reader = csv.DictReader(row for row in stream if not row.lstrip().startswith('#'))
-        if reader.fieldnames is None:
-            raise ValueError(f'{path}: empty CSV; expected a header north,east,depth,speed')
-        rows = []
-        for number, row in enumerate(reader, start=1):
-            if None in row:
-                raise ValueError(f'{path} row {number}: more cells than header columns')
-            parsed = {}
-            for key, cell in row.items():
-                cell = (cell or '').strip()
-                if cell:
-                    try:
-                        parsed[key.strip()] = float(cell)
-                    except ValueError:
-                        raise ValueError(f'{path} row {number}: {key.strip()} = {cell!r} '
-                                         'is not a number') from None
-            rows.append(parsed)
-    return rows
-
-
 def load_mission(path: os.PathLike) -> Mission:
     """
     Read a mission file: ``.yaml`` / ``.yml`` (a map) or ``.csv`` (one waypoint per row).
@@ -253,7 +230,7 @@ def load_mission(path: os.PathLike) -> Mission:
         raise ValueError(f'mission file {path} does not exist')
     suffix = path.suffix.lower()
     if suffix == '.csv':
-        rows = _csv_rows(path)
+        rows = read_csv_rows(path, 'north,east,depth,speed')
         if not rows:
             raise ValueError(f'{path}: no waypoints')
         origin = tuple(rows[0][key] for key in _GEODETIC) \

@@ -24,7 +24,6 @@ survey leg); :func:`load_schedule_file` reads custom schedules from CSV or YAML
 rows of ``time, speed, heading, depth``.
 """
 
-import csv
 from dataclasses import dataclass, fields
 import math
 import os
@@ -34,7 +33,8 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 import numpy as np
 import yaml
 
-from .config import check_keys, default_params_file, read_number, read_yaml
+from .config import check_keys, default_params_file, read_csv_rows, read_number, \
+    read_yaml
 from .vehicle import Setpoints
 
 SCENARIOS_FILE_NAME = 'scenarios.yaml'
@@ -334,30 +334,6 @@ def _schedule_from_rows(rows: list, initial: Setpoints, path: os.PathLike) -> Sc
     return Schedule(**{key: axis(key) for key in SETPOINT_NAMES})
 
 
-def _csv_rows(path: os.PathLike) -> list:
-    with open(path, newline='') as stream:
-        reader = csv.DictReader(row for row in stream if not row.lstrip().startswith('#'))
-        if reader.fieldnames is None:
-            raise ValueError(f'{path}: empty CSV; expected a header time,speed,heading,depth')
-        rows = []
-        for number, row in enumerate(reader, start=1):
-            if None in row:
-                raise ValueError(f'{path} row {number}: more cells than header columns')
-            parsed = {}
-            for key, cell in row.items():
-                key = key.strip()
-                cell = (cell or '').strip()
-                if not cell:
-                    continue
-                try:
-                    parsed[key] = float(cell)
-                except ValueError:
-                    raise ValueError(
-                        f'{path} row {number}: {key} = {cell!r} is not a number') from None
-            rows.append(parsed)
-    return rows
-
-
 def load_schedule_file(path: os.PathLike, initial: Setpoints) -> Schedule:
     """
     Read a custom set-point schedule from a CSV or YAML file.
@@ -374,7 +350,8 @@ def load_schedule_file(path: os.PathLike, initial: Setpoints) -> Schedule:
     path = Path(path)
     if not path.is_file():
         raise ValueError(f'schedule file {path} does not exist')
-    readers = {'.csv': _csv_rows, '.yaml': _read_yaml, '.yml': _read_yaml}
+    readers = {'.csv': lambda path: read_csv_rows(path, 'time,speed,heading,depth'),
+               '.yaml': _read_yaml, '.yml': _read_yaml}
     reader = readers.get(path.suffix.lower())
     if reader is None:
         raise ValueError(f'{path}: schedule files must end in {", ".join(readers)}')
