@@ -240,9 +240,7 @@ class ClassicalLaw:
         start = time.perf_counter()
         limits = self.limits
         if self._previous_input is None:
-            fallback = applied_input if applied_input is not None and math.isfinite(
-                applied_input) else min(max(0.0, limits.lower), limits.upper)
-            self._previous_input = min(max(fallback, limits.lower), limits.upper)
+            self._previous_input = limits.start_input(applied_input)
         u_prev = self._previous_input
         state = np.array(state, dtype=float)
         if state.shape != (self.model.n_states,) or not np.all(np.isfinite(state)) \

@@ -124,6 +124,16 @@ class InputLimits:
         if not self.rate > 0.0:
             raise ValueError(f'input rate limit must be positive, got {self.rate}')
 
+    def start_input(self, applied_input: Optional[float]) -> float:
+        """
+        Return the input a controller starts from (input unit), for a bumpless start.
+
+        The actuator's ``applied_input`` when it is finite, else 0; clipped to the limits.
+        """
+        start = applied_input if applied_input is not None and math.isfinite(
+            applied_input) else 0.0
+        return min(max(start, self.lower), self.upper)
+
 
 @dataclass(frozen=True)
 class StateLimit:
@@ -375,9 +385,7 @@ class Controller:
         state = np.array(state, dtype=float)
         limits = self.limits
         if self._previous_input is None:
-            fallback = applied_input if applied_input is not None and math.isfinite(
-                applied_input) else min(max(0.0, limits.lower), limits.upper)
-            self._previous_input = min(max(fallback, limits.lower), limits.upper)
+            self._previous_input = limits.start_input(applied_input)
         u_prev = self._previous_input
         # NaN and inf fail these comparisons too; below 1e100 nothing downstream can overflow.
         if state.shape != (self.model.n_states,) or not np.abs(state).max() < IMPLAUSIBLE \
