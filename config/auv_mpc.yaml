@@ -74,6 +74,10 @@
       measurement_std:           # sensor noise of each model state
         u: 0.01                    # m/s
         thrust: 0.05               # N (propeller thrust feedback, with the thrust lag model)
+      current_std: 0.003         # m/s per sample: random walk of the horizontal current the
+                                 # current observer (core/current.py) estimates, so that the
+                                 # speed set point is the speed through the water; 0.0: over
+                                 # ground
     controller:
       kind: mpc                  # mpc (the Laguerre MPC) | classical (PID autopilot below)
     mpc:

@@ -32,6 +32,7 @@ import numpy as np
 from .classical import classical_law
 from .continuous import continuous_from_params
 from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
+from .current import CurrentObserver
 from .estimator import DisturbanceKalmanFilter
 from .models import (
     depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag,
@@ -208,15 +209,19 @@ class AxisController:
     One autopilot axis: a :class:`Controller` wired to the vehicle state and a command.
 
     With a speed schedule, the axis holds one controller per design speed and
-    flies with the one designed nearest the measured surge speed, handing the
-    memory over when it switches (fin effectiveness grows with u^2, so one design
+    flies with the one designed nearest the surge speed through the water, handing
+    the memory over when it switches (fin effectiveness grows with u^2, so one design
     cannot fly the whole speed range of a directionally unstable vehicle).
+    With a current observer the surge speed is through the water (measured speed
+    over ground minus the observed current): the speed set point and the model
+    state u of the speed axis are the paper's u, the speed through the water.
     """
 
     def __init__(self, axis: str, controller: Controller,
                  setpoint_range: Tuple[float, float] = (-math.inf, math.inf),
                  schedule: Mapping[float, Controller] = None,
-                 estimator: Optional[DisturbanceKalmanFilter] = None):
+                 estimator: Optional[DisturbanceKalmanFilter] = None,
+                 current_observer: Optional[CurrentObserver] = None):
         """
         Wrap ``controller`` for ``axis``.
 
@@ -225,6 +230,8 @@ class AxisController:
             starts with ``controller`` and switches to the nearest one each step.
         :param estimator: optional filter of the measured model state (on the
             model of ``controller``); the controller then acts on its estimate.
+        :param current_observer: optional observer of the horizontal current; the
+            surge speed (schedule, and the speed axis' state) is then through the water.
         """
         self.axis = axis
         self.command_field = COMMAND_FIELDS[axis]
@@ -236,6 +243,9 @@ class AxisController:
         self._switch_speeds = [0.5 * (a + b) for a, b in zip(speeds, speeds[1:])]
         self._scheduled = list(self.schedule.values())
         self.estimator = estimator
+        self.current_observer = current_observer
+        names = controller.model.state_names
+        self._surge_index = names.index('u') if 'u' in names else None
         # Reads the model state and the actuator position in one call (a hot path).
         self._read = attrgetter(*(VEHICLE_FIELDS[name] for name in controller.model.state_names),
                                 self.command_field)
@@ -246,13 +256,20 @@ class AxisController:
 
     def step(self, state: VehicleState, setpoint: float) -> StepResult:
         """Command (input unit) for the coming control period from the measured state."""
-        if self._scheduled and math.isfinite(state.u):
-            nearest = self._scheduled[bisect(self._switch_speeds, abs(state.u))]
+        surge = state.u
+        observer = self.current_observer
+        if observer is not None:
+            surge -= observer.update(state)
+        if self._scheduled and math.isfinite(surge):
+            nearest = self._scheduled[bisect(self._switch_speeds, abs(surge))]
             if nearest is not self.controller:
                 nearest.take_memory(self.controller)
                 self.controller = nearest
         values = self._read(state)
         model_state = values[:-1]
+        if observer is not None and self._surge_index is not None:
+            model_state = model_state[:self._surge_index] + (surge,) + model_state[
+                self._surge_index + 1:]
         estimator = self.estimator
         if estimator is None or not all(map(math.isfinite, model_state)):
             return self.controller.step(model_state, setpoint, applied_input=values[-1])
@@ -264,6 +281,8 @@ class AxisController:
         self.controller.reset(previous_input)
         if self.estimator is not None:
             self.estimator.reset()
+        if self.current_observer is not None:
+            self.current_observer.reset()
 
 
 #: Params prefix of the weights on squared state increments (``mpc.increment_weight.theta``).
@@ -367,7 +386,8 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
                          f'[0.3, 3.0] m/s, got {speeds}')
     schedule = {float(s): controller_from_params(axis, params, float(s)) for s in speeds}
     return AxisController(axis, controller, setpoint_range, schedule,
-                          _estimator_from_params(axis, params, controller))
+                          _estimator_from_params(axis, params, controller),
+                          _current_observer_from_params(axis, params, controller))
 
 
 #: Per axis: the velocity state measured over ground, and the states its current moves.
@@ -401,6 +421,29 @@ def _estimator_from_params(axis: str, params: Mapping,
             model.discretise(controller.settings.sample_time),
             [params[name] for name in names], params['estimator.process_std'],
             params['estimator.disturbance_std'], wrapped_state=wrapped, **current)
+    except (ValueError, TypeError) as error:
+        raise ValueError(f'{node_name(axis)} estimator.* parameters: {error}') from None
+
+
+#: The velocity sensor (the DVL) of each axis, whose noise the current observer assumes.
+_VELOCITY_STATES = {'speed': 'u', 'steering': 'v', 'depth': 'w'}
+
+
+def _current_observer_from_params(axis: str, params: Mapping,
+                                  controller: Controller) -> Optional[CurrentObserver]:
+    """
+    Build the current observer (None unless ``estimator.enabled`` with ``estimator.current_std``).
+
+    Its sway measurement is assumed as noisy as the axis' own velocity sensor
+    (``estimator.measurement_std.u``, ``.v`` or ``.w``: the same Doppler log).
+    """
+    current_std = params.get('estimator.current_std', 0.0)
+    if not (params.get('estimator.enabled', False) and current_std > 0.0):
+        return None
+    name = f'estimator.measurement_std.{_VELOCITY_STATES[axis]}'
+    _require(params, [name])
+    try:
+        return CurrentObserver(current_std, params[name])
     except (ValueError, TypeError) as error:
         raise ValueError(f'{node_name(axis)} estimator.* parameters: {error}') from None
 

@@ -61,7 +61,9 @@ class Trajectory:
     ``slack`` (state-constraint softening), and ``unreachable`` (the set point
     reported unreachable, the input pinned at a limit; all False if not logged).
     ``final_state`` is the true
-    state at t_n = n Ts, after the last command.
+    state at t_n = n Ts, after the last command.  ``current`` is the plant's
+    constant NED current (m/s; zero if not known): the speed axis' output is the
+    surge speed through the water, as its set point.
     """
 
     scenario: Scenario
@@ -80,6 +82,7 @@ class Trajectory:
     final_state: np.ndarray
     wall_time: float = field(default=0.0)
     unreachable: Optional[np.ndarray] = None
+    current: Optional[np.ndarray] = None
 
     #: Names of the per-instant arrays, in the order :meth:`same_as` compares them.
     ARRAYS = ('time', 'state', 'measured', 'setpoints', 'commands', 'status',
@@ -89,6 +92,8 @@ class Trajectory:
         if self.unreachable is None:  # a log without the flags (e.g. from diagnostics)
             object.__setattr__(self, 'unreachable',
                                np.zeros(self.status.shape, dtype=bool))
+        object.__setattr__(self, 'current', np.zeros(3) if self.current is None
+                           else np.asarray(self.current, dtype=float))
 
     @property
     def n_steps(self) -> int:
@@ -118,9 +123,19 @@ class Trajectory:
         return AXES.index(axis)
 
     def output(self, axis: str) -> np.ndarray:
-        """Return the true controlled output of ``axis``: u (m/s), yaw (rad) or depth (m)."""
+        """
+        Return the true controlled output of ``axis``: u (m/s), yaw (rad) or depth (m).
+
+        The speed is through the water: u over ground minus the current along the body x axis.
+        """
         self._axis_index(axis)
-        return self.field(SETPOINT_STATE_FIELDS[SETPOINT_FIELDS[axis]])
+        output = self.field(SETPOINT_STATE_FIELDS[SETPOINT_FIELDS[axis]])
+        if axis != 'speed' or not self.current.any():
+            return output
+        north, east, down = self.current.tolist()
+        yaw, pitch = self.field('yaw'), self.field('pitch')
+        return output - (np.cos(pitch) * (np.cos(yaw) * north + np.sin(yaw) * east)
+                         - np.sin(pitch) * down)
 
     def setpoint(self, axis: str) -> np.ndarray:
         """Set point of ``axis`` over the run."""
@@ -241,7 +256,13 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
     return Trajectory(
         scenario=scenario, plant_name=plant_name, control_period=period, plant_dt=plant.dt,
         time=times, final_state=state.to_array(), wall_time=wall_time,
-        unreachable=unreachable_log, **log)
+        unreachable=unreachable_log, current=plant_current(plant), **log)
+
+
+def plant_current(plant: Plant) -> np.ndarray:
+    """Return the constant NED current of ``plant`` (m/s), zero for a plant without one."""
+    current = getattr(plant, 'current', None)
+    return np.zeros(3) if current is None else np.asarray(current.ned(), dtype=float)
 
 
 def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optional[str] = None,
