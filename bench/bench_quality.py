@@ -17,19 +17,25 @@ Autopilot quality on remus100 and its variants (issue 8): one table.
 
 The survey and the 100 m dive on remus100, hydrodynamic_scale 0.8 and 1.2, the
 "other REMUS-100" (vehicle remus100-nomunk) and that vehicle in a 0.3 m/s current
-at 90 deg to the track.  Columns: depth settling (2 %, s), depth overshoot (m),
+at 90 deg to the track.  Columns: depth settling (2 %, s), its bound (the time to
+descend into the 2 % band at the steepest steady descent the vehicle can hold, at
+the 20 deg pitch limit or at full stern plane: core/dive_bound.py), depth overshoot (m),
 max |pitch| (deg), stern-plane reversals in the dive's pitch-over / around its
 level-off and over the whole run, rudder reversals (turning points of a command
 that swing back more than 1 % of the fin range), QP fallbacks (depth), heading
-excursion while holding (deg), speed overshoot (%).
+excursion while holding (deg), speed overshoot (%).  A dive is flown for 1.25x its
+bound if the scenario is shorter (the other REMUS-100 descends at 0.21 m/s).
 Run: python3 bench/bench_quality.py
 """
 
 import math
 
 from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.dive_bound import steepest_descent
 from auv_mpc_ros.core.metrics import manoeuvre_reversals, params_limits, REVERSAL_DEAD_BAND, \
     reversals, trajectory_metrics
+from auv_mpc_ros.core.plants import make_plant
+from auv_mpc_ros.core.scenarios import load_scenario
 from auv_mpc_ros.core.simulation import run_scenario
 import numpy as np
 
@@ -59,12 +65,24 @@ def _heading_excursion(trajectory):
     return math.degrees(worst)
 
 
+def settling_bound(scenario, params):
+    """Return the dive's bound (s): into the 2 % band at the steepest steady descent."""
+    flown = load_scenario(scenario, 'remus100')
+    depth = flown.schedule.axis('depth').values[-1] - flown.initial.depth
+    descent = steepest_descent(make_plant(params['plant_simulator']), flown.initial.speed,
+                               params['depth_controller']['limits.pitch_max'],
+                               params['depth_controller']['limits.input_max'])
+    return descent.time_bound(0.98 * depth), flown.duration
+
+
 def row(scenario, plant_params):
     """Fly one scenario on one variant; return the table cells."""
     params = load_params()
     params['plant_simulator'].update(plant_params)
     try:
-        trajectory = run_scenario(scenario, params=params)
+        bound, duration = settling_bound(scenario, params)
+        trajectory = run_scenario(scenario, params=params, duration=max(
+            duration, 0.2 * math.ceil(1.25 * bound / 0.2)))
     except (ValueError, KeyError, RuntimeError) as error:
         return [f'failed: {error}'[:60]]
     metrics = trajectory_metrics(trajectory, params_limits(params))
@@ -72,6 +90,7 @@ def row(scenario, plant_params):
     band = REVERSAL_DEAD_BAND * 2.0 * params['depth_controller']['limits.input_max']
     return [
         '-' if depth.settling_time is None else f'{depth.settling_time:.1f}',
+        f'{bound:.1f}',
         f'{depth.overshoot:.2f}' if depth.overshoot is not None else '-',
         f'{math.degrees(np.abs(trajectory.field("pitch")).max()):.2f}',
         '{}/{}'.format(*manoeuvre_reversals(
@@ -87,7 +106,7 @@ def row(scenario, plant_params):
 
 def main():
     """Print the quality table."""
-    header = ['scenario', 'variant', 'settle s', 'over m', 'max|pitch|', 'rev dive/lvl', 'rev sp',
+    header = ['scenario', 'variant', 'settle s', 'bound s', 'over m', 'max|pitch|', 'rev dive/lvl', 'rev sp',
               'rev rud', 'fallback', 'hdg exc', 'speed os%']
     rows = [header] + [[scenario, name] + row(scenario, plant)
                        for scenario in SCENARIOS for name, plant in VARIANTS.items()]

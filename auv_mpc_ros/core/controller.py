@@ -55,8 +55,10 @@ _PROXIMAL = 1e-6
 UNREACHABLE_PERIODS = 25
 #: Fraction of the input range within which the input sits at a limit.
 _LIMIT_TOLERANCE = 1e-9
-#: Relative shrink of |output error| over those periods that still counts as progress.
-_PROGRESS = 0.01
+#: Relative shrink of |output error| over those periods that counts as progress: 0.1 %
+#: (a set point at least 5000 s away at that rate); 1 % flagged the pitch-over of a
+#: vehicle whose weak fins need 460 s for a 100 m dive (0.21 m/s at full stern plane).
+_PROGRESS = 0.001
 
 
 @dataclass(frozen=True)
