@@ -106,8 +106,8 @@ def row(scenario, plant_params):
 
 def main():
     """Print the quality table."""
-    header = ['scenario', 'variant', 'settle s', 'bound s', 'over m', 'max|pitch|', 'rev dive/lvl', 'rev sp',
-              'rev rud', 'fallback', 'hdg exc', 'speed os%']
+    header = ['scenario', 'variant', 'settle s', 'bound s', 'over m', 'max|pitch|',
+              'rev dive/lvl', 'rev sp', 'rev rud', 'fallback', 'hdg exc', 'speed os%']
     rows = [header] + [[scenario, name] + row(scenario, plant)
                        for scenario in SCENARIOS for name, plant in VARIANTS.items()]
     widths = [max(len(r[i]) if i < len(r) else 0 for r in rows) for i in range(len(header))]
