@@ -107,3 +107,11 @@ def test_unknown_axis_and_incomplete_autopilot_are_refused():
     controllers = {'depth': build_axis_controller('depth', PARAMS['depth_controller'])}
     with pytest.raises(ValueError, match='one controller per axis'):
         Autopilot(controllers)
+
+
+def test_the_depth_model_reads_the_rate_of_the_pitch_angle():
+    depth = build_axis_controller('depth', load_params()['depth_controller'])
+    roll = 0.05
+    state = VehicleState(q=0.01, r=0.2, roll=roll, pitch=0.1, down=3.0, w=0.1)
+    q = depth.model_state(state)[depth.controller.model.state_index('q')]
+    assert q == pytest.approx(0.01 * math.cos(roll) - 0.2 * math.sin(roll))

@@ -166,3 +166,12 @@ def test_an_unreachable_speed_set_point_is_reported():
 def test_a_reachable_set_point_is_never_reported_unreachable():
     trajectory, _ = flown('survey')
     assert not trajectory.unreachable.any()
+
+
+@pytest.mark.parametrize('variant', ['remus100', 'scale 0.8', 'scale 1.2', 'nomunk'])
+def test_a_turn_moves_the_stern_plane_at_most_twice(variant):
+    # Before: 9 reversals (0.3-0.9 deg) in the 1 rad turn, 13 in the survey's 90 deg turn:
+    # heeled 1-2.7 deg, the body pitch rate carried r sin(roll) of the turn, oscillating
+    # with the roll, which the depth MPC took for pitching.
+    trajectory, _ = flown('paper-heading-step', VARIANTS[variant])
+    assert reversals(trajectory.command('depth'), FIN_DEAD_BAND) <= 2

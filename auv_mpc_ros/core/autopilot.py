@@ -246,13 +246,34 @@ class AxisController:
         self.current_observer = current_observer
         names = controller.model.state_names
         self._surge_index = names.index('u') if 'u' in names else None
+        self._pitch_rate_index = names.index('q') if 'q' in names else None
         # Reads the model state and the actuator position in one call (a hot path).
         self._read = attrgetter(*(VEHICLE_FIELDS[name] for name in controller.model.state_names),
                                 self.command_field)
 
     def model_state(self, state: VehicleState) -> np.ndarray:
-        """Read the subsystem model state (model units) from the vehicle state."""
-        return np.array(self._read(state)[:-1])
+        """
+        Read the subsystem model state (model units) from the vehicle state.
+
+        The depth model's q is the pitch angle's rate theta' = q cos(phi) - r sin(phi),
+        as in its kinematics theta' = q: heeled in a turn, the body rate q carries
+        r sin(phi) of the turn (0.008 rad/s at 2 deg of heel), and the roll
+        oscillation of the turn made the stern plane chatter.  (The surge speed
+        through the water is in :meth:`step`, which owns the current observer.)
+        """
+        return np.array(self._model_values(state, state.u)[0])
+
+    def _model_values(self, state: VehicleState, surge: float) -> Tuple[list, float]:
+        """Return the model state (with ``surge`` for u) and the actuator position."""
+        values = self._read(state)
+        model_state = list(values[:-1])
+        if self._surge_index is not None:
+            model_state[self._surge_index] = surge
+        roll = state.roll
+        if self._pitch_rate_index is not None and roll != 0.0:
+            model_state[self._pitch_rate_index] = (state.q * math.cos(roll)
+                                                   - state.r * math.sin(roll))
+        return model_state, values[-1]
 
     def step(self, state: VehicleState, setpoint: float) -> StepResult:
         """Command (input unit) for the coming control period from the measured state."""
@@ -265,16 +286,12 @@ class AxisController:
             if nearest is not self.controller:
                 nearest.take_memory(self.controller)
                 self.controller = nearest
-        values = self._read(state)
-        model_state = values[:-1]
-        if observer is not None and self._surge_index is not None:
-            model_state = model_state[:self._surge_index] + (surge,) + model_state[
-                self._surge_index + 1:]
+        model_state, applied = self._model_values(state, surge)
         estimator = self.estimator
         if estimator is None or not all(map(math.isfinite, model_state)):
-            return self.controller.step(model_state, setpoint, applied_input=values[-1])
+            return self.controller.step(model_state, setpoint, applied_input=applied)
         estimate = estimator.update(model_state, self.controller.previous_input)
-        return self.controller.step(estimate, setpoint, applied_input=values[-1])
+        return self.controller.step(estimate, setpoint, applied_input=applied)
 
     def reset(self, previous_input: Optional[float] = None) -> None:
         """Forget the memory; the next step starts bumpless from the actuator position."""
