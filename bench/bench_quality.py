@@ -23,7 +23,8 @@ the 20 deg pitch limit or at full stern plane: core/dive_bound.py), depth oversh
 max |pitch| (deg), stern-plane reversals in the dive's pitch-over / around its
 level-off and over the whole run, rudder reversals (turning points of a command
 that swing back more than 1 % of the fin range), QP fallbacks (depth), heading
-excursion while holding (deg), speed overshoot (%).  A dive is flown for 1.25x its
+excursion while holding (deg), speed overshoot (%).  The last variant is remus100 with
+the campaigns' sensor noise (seed 0).  A dive is flown for 1.25x its
 bound if the scenario is shorter (the other REMUS-100 descends at 0.21 m/s).
 Run: python3 bench/bench_quality.py
 """
@@ -40,6 +41,10 @@ from auv_mpc_ros.core.simulation import run_scenario
 import numpy as np
 
 CURRENT = {'current.speed': 0.3, 'current.direction': math.pi / 2}
+#: The sensor noise of the campaigns (config/campaigns/survey_robustness.yaml), equal to the
+#: estimators' measurement_std.
+NOISE = {'noise.position_std': 0.02, 'noise.angle_std': 0.002,
+         'noise.linear_velocity_std': 0.01, 'noise.angular_velocity_std': 0.002}
 VARIANTS = {
     'remus100': {},
     'remus100 current': CURRENT,
@@ -47,6 +52,7 @@ VARIANTS = {
     'scale 1.2': {'hydrodynamic_scale': 1.2},
     'nomunk': {'vehicle': 'remus100-nomunk'},
     'nomunk current': dict(CURRENT, vehicle='remus100-nomunk'),
+    'remus100 noise': NOISE,
 }
 SCENARIOS = ('paper-depth', 'survey')
 
