@@ -158,7 +158,9 @@
                                  # acts on (a 90 deg turn is flown with the set point 23 deg
                                  # ahead instead of a bang-bang rudder)
       increment_weight:          # ride quality, relative to 1 rad^2 of heading error
-        psi: 30.0                  # (r Ts)^2: yaw rate (no turn overshoot)
+        psi: 41.0                  # (r Ts)^2: yaw rate (no turn overshoot: 41 holds every
+                                   # variant's 1 rad and 90 deg turns within 1.6 deg, 30 let
+                                   # scale 0.8 overshoot 2.05 deg)
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0

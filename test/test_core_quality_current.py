@@ -27,6 +27,7 @@ import pytest
 
 CROSS_CURRENT = {'current.speed': 0.3, 'current.direction': math.pi / 2}
 CURRENT_VARIANTS = {'remus100': CROSS_CURRENT,
+                    'scale 0.8': dict(CROSS_CURRENT, hydrodynamic_scale=0.8),
                     'scale 1.2': dict(CROSS_CURRENT, hydrodynamic_scale=1.2),
                     'nomunk': dict(CROSS_CURRENT, vehicle='remus100-nomunk')}
 
@@ -51,8 +52,9 @@ def heading_excursion(trajectory):
 
 @pytest.mark.parametrize('variant', CURRENT_VARIANTS)
 def test_a_turn_in_a_cross_current_swings_the_heading_at_most_2_deg(variant):
-    # Before: 2.8 deg on remus100 (the speed loop held 1.54 m/s over ground: after the
-    # turn the vehicle flew 1.3 m/s through the water, its fins weaker than designed).
+    # Before: 2.8 deg on remus100, 6.6 deg on scale 0.8 (the speed loop held 1.54 m/s over
+    # ground: after the turn the vehicle flew 1.3 m/s through the water, its fins weaker
+    # than designed); 2.05 deg on scale 0.8 with the yaw-rate weight of 30.
     trajectory, _ = flown('paper-heading-step', CURRENT_VARIANTS[variant])
     assert heading_excursion(trajectory) <= math.radians(2.0)
 
