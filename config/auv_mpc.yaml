@@ -161,6 +161,9 @@
         psi: 41.0                  # (r Ts)^2: yaw rate (no turn overshoot: 41 holds every
                                    # variant's 1 rad and 90 deg turns within 1.6 deg, 30 let
                                    # scale 0.8 overshoot 2.05 deg)
+      hold:                      # the heading-hold design, as depth's
+        input_rate_weight: 100.0   # R_L while holding (0.0: one design throughout)
+        band: 0.02                 # rad (1.1 deg)
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
@@ -229,6 +232,12 @@
                                  # to 1 m^2 of depth error (see docs/control.md)
         theta: 30000.0             # (q Ts)^2: pitch rate
         q: 30000.0                 # (Delta q)^2: pitch acceleration
+      hold:                      # the depth-hold design (see docs/control.md): flown once the
+                                 # depth error is within band (out beyond twice the band)
+        input_rate_weight: 20000.0  # R_L while holding: sensor noise moves the stern plane
+                                 # less (0.0: one design throughout); 5e4 halves the
+                                 # reversals but lets the depth wander 0.1 m rms
+        band: 0.2                  # m
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0

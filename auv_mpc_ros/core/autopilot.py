@@ -34,6 +34,7 @@ from .continuous import continuous_from_params
 from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
 from .current import CurrentObserver
 from .estimator import DisturbanceKalmanFilter
+from .frames import wrap_angle
 from .models import (
     depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag,
     zoh)
@@ -148,6 +149,8 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
             if 'limits.attitude_first_sample' in bare:  # depth: the pitch limit from sample 1
                 bare['limits.attitude_first_sample'] = 1
             bare['mpc.error_max'] = 0.0  # no set-point governor
+            if HOLD_WEIGHT in bare:
+                bare[HOLD_WEIGHT] = 0.0  # one design
             for name in [name for name in bare if name.startswith(INCREMENT_WEIGHT)]:
                 bare[name] = 0.0  # no ride-quality cost
     elif matched[node_name('speed')].get('model.source', 'vehicle') != 'identified':
@@ -215,13 +218,19 @@ class AxisController:
     With a current observer the surge speed is through the water (measured speed
     over ground minus the observed current): the speed set point and the model
     state u of the speed axis are the paper's u, the speed through the water.
+    With a hold design the axis acquires a set point with its own design and holds
+    it, once the measured output error has stayed within the hold band for
+    :data:`HOLD_DWELL_PERIODS` (out again beyond twice the band), with the hold
+    design: a heavier input-rate weight, so that sensor noise moves the fin less
+    while nothing needs to be manoeuvred.
     """
 
     def __init__(self, axis: str, controller: Controller,
                  setpoint_range: Tuple[float, float] = (-math.inf, math.inf),
                  schedule: Mapping[float, Controller] = None,
                  estimator: Optional[DisturbanceKalmanFilter] = None,
-                 current_observer: Optional[CurrentObserver] = None):
+                 current_observer: Optional[CurrentObserver] = None,
+                 hold: Optional[Tuple[float, Controller, Mapping[float, Controller]]] = None):
         """
         Wrap ``controller`` for ``axis``.
 
@@ -232,6 +241,9 @@ class AxisController:
             model of ``controller``); the controller then acts on its estimate.
         :param current_observer: optional observer of the horizontal current; the
             surge speed (schedule, and the speed axis' state) is then through the water.
+        :param hold: optional (band, controller, schedule) of the hold design: the
+            output error band (output unit) and the controllers, as ``controller``
+            and ``schedule``, flown while holding.
         """
         self.axis = axis
         self.command_field = COMMAND_FIELDS[axis]
@@ -241,7 +253,18 @@ class AxisController:
         self.schedule = dict(sorted((schedule or {}).items()))
         speeds = list(self.schedule)
         self._switch_speeds = [0.5 * (a + b) for a, b in zip(speeds, speeds[1:])]
-        self._scheduled = list(self.schedule.values())
+        # The designs to pick from: (unscheduled, by speed) when acquiring / holding.
+        self._designs = {False: (controller, list(self.schedule.values()))}
+        self._hold_band = 0.0
+        if hold is not None:
+            band, hold_controller, hold_schedule = hold
+            if not band > 0.0 or sorted(hold_schedule) != speeds:
+                raise ValueError(f'hold design needs a positive band and the speeds {speeds}')
+            self._hold_band = band
+            self._designs[True] = (hold_controller,
+                                   [hold_schedule[speed] for speed in speeds])
+        self.holding = False
+        self._inside = 0  # control periods the output error has been within the band
         self.estimator = estimator
         self.current_observer = current_observer
         names = controller.model.state_names
@@ -281,12 +304,29 @@ class AxisController:
         observer = self.current_observer
         if observer is not None:
             surge -= observer.update(state)
-        if self._scheduled and math.isfinite(surge):
-            nearest = self._scheduled[bisect(self._switch_speeds, abs(surge))]
-            if nearest is not self.controller:
-                nearest.take_memory(self.controller)
-                self.controller = nearest
         model_state, applied = self._model_values(state, surge)
+        if self._hold_band:
+            error = model_state[self.controller.output_index] - setpoint
+            if self.controller.wrap_output:
+                error = wrap_angle(error)
+            if abs(error) < (2.0 if self.holding else 1.0) * self._hold_band:
+                self._inside += 1
+            else:
+                self._inside = 0
+            self.holding = self._inside > HOLD_DWELL_PERIODS
+        unscheduled, scheduled = self._designs[self.holding]
+        nearest = self.controller
+        if scheduled:
+            other = self._designs.get(not self.holding)
+            if math.isfinite(surge):
+                nearest = scheduled[bisect(self._switch_speeds, abs(surge))]
+            elif other is not None and nearest in other[1]:  # the other design's twin
+                nearest = scheduled[other[1].index(nearest)]
+        else:
+            nearest = unscheduled
+        if nearest is not self.controller:
+            nearest.take_memory(self.controller)
+            self.controller = nearest
         estimator = self.estimator
         if estimator is None or not all(map(math.isfinite, model_state)):
             return self.controller.step(model_state, setpoint, applied_input=applied)
@@ -296,6 +336,7 @@ class AxisController:
     def reset(self, previous_input: Optional[float] = None) -> None:
         """Forget the memory; the next step starts bumpless from the actuator position."""
         self.controller.reset(previous_input)
+        self.holding, self._inside = False, 0
         if self.estimator is not None:
             self.estimator.reset()
         if self.current_observer is not None:
@@ -404,7 +445,36 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
     schedule = {float(s): controller_from_params(axis, params, float(s)) for s in speeds}
     return AxisController(axis, controller, setpoint_range, schedule,
                           _estimator_from_params(axis, params, controller),
-                          _current_observer_from_params(axis, params, controller))
+                          _current_observer_from_params(axis, params, controller),
+                          _hold_design(axis, params, speeds))
+
+
+def _hold_design(axis: str, params: Mapping, speeds) -> Optional[
+        Tuple[float, Controller, Dict[float, Controller]]]:
+    """
+    Return (band, controller, schedule) of ``mpc.hold.*``, or None without a hold weight.
+
+    The hold design is the MPC's with ``mpc.hold.input_rate_weight`` as its
+    input-rate weight R_L, flown within ``mpc.hold.band`` of the set point.
+    """
+    weight = params.get(HOLD_WEIGHT, 0.0)
+    if not weight or params.get('controller.kind', 'mpc') != 'mpc':
+        return None
+    _require(params, [HOLD_BAND])
+    band = params[HOLD_BAND]
+    if not (isinstance(band, (int, float)) and band > 0.0 and weight > 0.0):
+        raise ValueError(f'{node_name(axis)}: {HOLD_WEIGHT} and {HOLD_BAND} must be positive, '
+                         f'got {weight}, {band}')
+    held = dict(params, **{'mpc.input_rate_weight': weight})
+    return (float(band), controller_from_params(axis, held),
+            {float(s): controller_from_params(axis, held, float(s)) for s in speeds})
+
+
+#: Control periods (10 s) within the hold band before the hold design takes over: the
+#: arrival's transient is over (entered at once, the slower design let it overshoot).
+HOLD_DWELL_PERIODS = 50
+#: Params of the hold design: its input-rate weight R_L (0.0: none) and its error band.
+HOLD_WEIGHT, HOLD_BAND = 'mpc.hold.input_rate_weight', 'mpc.hold.band'
 
 
 #: Per axis: the velocity state measured over ground, and the states its current moves.

@@ -216,6 +216,11 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                         'limit', 1, 1000),
     'mpc.error_max': _ro(float, 'set-point governor: largest output error the MPC acts on '
                          '(0 = none)', 0.0, 1e9),
+    'mpc.hold.input_rate_weight': _ro(float, 'hold design: input-rate weight R_L flown once '
+                                      'the output holds its set point (0 = one design)',
+                                      0.0, 1e12),
+    'mpc.hold.band': _ro(float, 'hold design: output error band of the hold (output unit)',
+                         0.0, 1e9),
     'model.drag_coefficient': _ro(float, 'speed: quadratic surge drag C (N/(m/s)^2); the '
                                   'model damping is then 2 C u at each scheduled speed',
                                   0.0, 1e4),
