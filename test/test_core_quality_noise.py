@@ -16,8 +16,9 @@
 
 import math
 
-from auv_mpc_ros.core.autopilot import build_axis_controller, HOLD_BAND, HOLD_DWELL_PERIODS, \
-    HOLD_WEIGHT, match_plant, node_name
+from auv_mpc_ros.core.autopilot import build_axis_controller, HOLD_BAND, HOLD_WEIGHT, \
+    match_plant, node_name
+from auv_mpc_ros.core.axis_controller import HOLD_DWELL_PERIODS
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import reversals
 from auv_mpc_ros.core.simulation import run_scenario

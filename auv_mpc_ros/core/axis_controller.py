@@ -1,0 +1,185 @@
+# Copyright 2026 The auv_mpc_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+One autopilot axis: its controller designs wired to the vehicle state and one command.
+
+What the axis reads from the full :class:`VehicleState` (the paper's model
+states, the surge speed through the water, the pitch angle's rate), which of
+its designs flies (by surge speed, acquiring or holding), its state filter and
+current observer.  Built by :func:`auv_mpc_ros.core.autopilot.build_axis_controller`.
+"""
+
+from bisect import bisect
+import math
+from operator import attrgetter
+from typing import List, Mapping, Optional, Tuple
+
+import numpy as np
+
+from .controller import Controller, StepResult
+from .current import CurrentObserver
+from .estimator import DisturbanceKalmanFilter
+from .frames import wrap_angle
+from .vehicle import VehicleState
+
+#: Actuator command field of each axis, and the set point field it follows.
+COMMAND_FIELDS = {'speed': 'thrust', 'steering': 'rudder', 'depth': 'stern_plane'}
+SETPOINT_FIELDS = {'speed': 'speed', 'steering': 'heading', 'depth': 'depth'}
+
+#: VehicleState field of each model state (the paper's names on the left).
+VEHICLE_FIELDS = {'u': 'u', 'v': 'v', 'r': 'r', 'psi': 'yaw', 'w': 'w', 'q': 'q', 'z': 'down',
+                  'theta': 'pitch', 'thrust': 'thrust', 'rudder': 'rudder',
+                  'stern_plane': 'stern_plane'}
+
+#: Control periods (10 s) within the hold band before the hold design takes over: the
+#: arrival's transient is over (entered at once, the slower design let it overshoot).
+HOLD_DWELL_PERIODS = 50
+
+
+class AxisController:
+    """
+    One autopilot axis: a :class:`Controller` wired to the vehicle state and a command.
+
+    With a speed schedule, the axis holds one controller per design speed and
+    flies with the one designed nearest the surge speed through the water, handing
+    the memory over when it switches (fin effectiveness grows with u^2, so one design
+    cannot fly the whole speed range of a directionally unstable vehicle).
+    With a current observer the surge speed is through the water (measured speed
+    over ground minus the observed current): the speed set point and the model
+    state u of the speed axis are the paper's u, the speed through the water.
+    With a hold design the axis acquires a set point with its own design and holds
+    it, once the measured output error has stayed within the hold band for
+    :data:`HOLD_DWELL_PERIODS` (out again beyond twice the band), with the hold
+    design: a heavier input-rate weight, so that sensor noise moves the fin less
+    while nothing needs to be manoeuvred.
+    """
+
+    def __init__(self, axis: str, controller: Controller,
+                 setpoint_range: Tuple[float, float] = (-math.inf, math.inf),
+                 schedule: Mapping[float, Controller] = None,
+                 estimator: Optional[DisturbanceKalmanFilter] = None,
+                 current_observer: Optional[CurrentObserver] = None,
+                 hold: Optional[Tuple[float, Controller, Mapping[float, Controller]]] = None):
+        """
+        Wrap ``controller`` for ``axis``.
+
+        :param setpoint_range: accepted set points (output unit), for input validation.
+        :param schedule: optional controllers by design surge speed (m/s); the axis
+            starts with ``controller`` and switches to the nearest one each step.
+        :param estimator: optional filter of the measured model state (on the
+            model of ``controller``); the controller then acts on its estimate.
+        :param current_observer: optional observer of the horizontal current; the
+            surge speed (schedule, and the speed axis' state) is then through the water.
+        :param hold: optional (band, controller, schedule) of the hold design: the
+            output error band (output unit) and the controllers, as ``controller``
+            and ``schedule``, flown while holding.
+        """
+        self.axis = axis
+        self.command_field = COMMAND_FIELDS[axis]
+        self.setpoint_field = SETPOINT_FIELDS[axis]
+        self.controller = controller
+        self.setpoint_range = setpoint_range
+        self.schedule = dict(sorted((schedule or {}).items()))
+        speeds = list(self.schedule)
+        self._switch_speeds = [0.5 * (a + b) for a, b in zip(speeds, speeds[1:])]
+        # The designs to pick from: (unscheduled, by speed) when acquiring / holding.
+        self._designs = {False: (controller, list(self.schedule.values()))}
+        self._hold_band = 0.0
+        if hold is not None:
+            band, hold_controller, hold_schedule = hold
+            if not band > 0.0 or sorted(hold_schedule) != speeds:
+                raise ValueError(f'hold design needs a positive band and the speeds {speeds}')
+            self._hold_band = band
+            self._designs[True] = (hold_controller,
+                                   [hold_schedule[speed] for speed in speeds])
+        self.holding = False
+        self._inside = 0  # control periods the output error has been within the band
+        self.estimator = estimator
+        self.current_observer = current_observer
+        names = controller.model.state_names
+        self._surge_index = names.index('u') if 'u' in names else None
+        self._pitch_rate_index = names.index('q') if 'q' in names else None
+        # Reads the model state and the actuator position in one call (a hot path).
+        self._read = attrgetter(*(VEHICLE_FIELDS[name] for name in controller.model.state_names),
+                                self.command_field)
+
+    def model_state(self, state: VehicleState) -> np.ndarray:
+        """
+        Read the subsystem model state (model units) from the vehicle state.
+
+        The depth model's q is the pitch angle's rate theta' = q cos(phi) - r sin(phi),
+        as in its kinematics theta' = q: heeled in a turn, the body rate q carries
+        r sin(phi) of the turn (0.008 rad/s at 2 deg of heel), and the roll
+        oscillation of the turn made the stern plane chatter.  (The surge speed
+        through the water is in :meth:`step`, which owns the current observer.)
+        """
+        return np.array(self._model_values(state, state.u)[0])
+
+    def _model_values(self, state: VehicleState, surge: float) -> Tuple[List[float], float]:
+        """Return the model state (with ``surge`` for u) and the actuator position."""
+        values = self._read(state)
+        model_state = list(values[:-1])
+        if self._surge_index is not None:
+            model_state[self._surge_index] = surge
+        roll = state.roll
+        if self._pitch_rate_index is not None and roll != 0.0:
+            model_state[self._pitch_rate_index] = (
+                state.q * math.cos(roll) - state.r * math.sin(roll) if math.isfinite(roll)
+                else math.nan)  # an unknown heel: an unknown pitch rate (input held)
+        return model_state, values[-1]
+
+    def step(self, state: VehicleState, setpoint: float) -> StepResult:
+        """Command (input unit) for the coming control period from the measured state."""
+        surge = state.u
+        observer = self.current_observer
+        if observer is not None:
+            surge -= observer.update(state)
+        model_state, applied = self._model_values(state, surge)
+        if self._hold_band:
+            error = model_state[self.controller.output_index] - setpoint
+            if self.controller.wrap_output:
+                error = wrap_angle(error)
+            if abs(error) < (2.0 if self.holding else 1.0) * self._hold_band:
+                self._inside += 1
+            else:
+                self._inside = 0
+            self.holding = self._inside > HOLD_DWELL_PERIODS
+        unscheduled, scheduled = self._designs[self.holding]
+        nearest = self.controller
+        if scheduled:
+            other = self._designs.get(not self.holding)
+            if math.isfinite(surge):
+                nearest = scheduled[bisect(self._switch_speeds, abs(surge))]
+            elif other is not None and nearest in other[1]:  # the other design's twin
+                nearest = scheduled[other[1].index(nearest)]
+        else:
+            nearest = unscheduled
+        if nearest is not self.controller:
+            nearest.take_memory(self.controller)
+            self.controller = nearest
+        estimator = self.estimator
+        if estimator is None or not all(map(math.isfinite, model_state)):
+            return self.controller.step(model_state, setpoint, applied_input=applied)
+        estimate = estimator.update(model_state, self.controller.previous_input)
+        return self.controller.step(estimate, setpoint, applied_input=applied)
+
+    def reset(self, previous_input: Optional[float] = None) -> None:
+        """Forget the memory; the next step starts bumpless from the actuator position."""
+        self.controller.reset(previous_input)
+        self.holding, self._inside = False, 0
+        if self.estimator is not None:
+            self.estimator.reset()
+        if self.current_observer is not None:
+            self.current_observer.reset()
