@@ -65,6 +65,17 @@ def test_the_hold_design_takes_over_once_the_depth_has_settled():
     assert not axis.holding
 
 
+def test_the_hold_design_flies_a_steady_descent_with_the_error_clipped():
+    axis, params = _depth_axis()
+    far = 2.0 * params['mpc.error_max']  # the governor clips the error: a steady descent
+    for _ in range(HOLD_DWELL_PERIODS + 1):
+        axis.step(VehicleState(down=5.0, u=1.54), 5.0 + far)
+    assert axis.holding
+    # Within the clip the level-off begins: back to the acquiring design.
+    axis.step(VehicleState(down=5.0 + far - 1.0, u=1.54), 5.0 + far)
+    assert not axis.holding
+
+
 def test_the_hold_design_is_checked():
     _, params = _depth_axis()
     with pytest.raises(ValueError, match='must be positive'):

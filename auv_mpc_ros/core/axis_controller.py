@@ -43,7 +43,7 @@ VEHICLE_FIELDS = {'u': 'u', 'v': 'v', 'r': 'r', 'psi': 'yaw', 'w': 'w', 'q': 'q'
                   'theta': 'pitch', 'thrust': 'thrust', 'rudder': 'rudder',
                   'stern_plane': 'stern_plane'}
 
-#: Control periods (10 s) within the hold band before the hold design takes over: the
+#: Control periods (10 s) of steady flight before the hold design takes over: the
 #: arrival's transient is over (entered at once, the slower design let it overshoot).
 HOLD_DWELL_PERIODS = 50
 
@@ -59,11 +59,12 @@ class AxisController:
     With a current observer the surge speed is through the water (measured speed
     over ground minus the observed current): the speed set point and the model
     state u of the speed axis are the paper's u, the speed through the water.
-    With a hold design the axis acquires a set point with its own design and holds
-    it, once the measured output error has stayed within the hold band for
-    :data:`HOLD_DWELL_PERIODS` (out again beyond twice the band), with the hold
-    design: a heavier input-rate weight, so that sensor noise moves the fin less
-    while nothing needs to be manoeuvred.
+    With a hold design the axis flies its own design through the manoeuvres and
+    the hold design, with a heavier input-rate weight so that sensor noise moves
+    the fin less, in steady flight: once the measured output error has stayed for
+    :data:`HOLD_DWELL_PERIODS` within the hold band (out again beyond twice the
+    band) or beyond the set-point governor's clip (a steady descent towards a far
+    set point; out again at the clip, where the level-off begins).
     """
 
     def __init__(self, axis: str, controller: Controller,
@@ -106,6 +107,7 @@ class AxisController:
                                    [hold_schedule[speed] for speed in speeds])
         self.holding = False
         self._inside = 0  # control periods the output error has been within the band
+        self._regime = 0
         self.estimator = estimator
         self.current_observer = current_observer
         names = controller.model.state_names
@@ -151,10 +153,12 @@ class AxisController:
             error = model_state[self.controller.output_index] - setpoint
             if self.controller.wrap_output:
                 error = wrap_angle(error)
-            if abs(error) < (2.0 if self.holding else 1.0) * self._hold_band:
-                self._inside += 1
-            else:
-                self._inside = 0
+            error = abs(error)
+            # Steady: holding the set point, or closing on it with the error clipped.
+            regime = (1 if error < (2.0 if self.holding else 1.0) * self._hold_band
+                      else -1 if error >= self.controller.settings.error_max else 0)
+            self._inside = (self._inside + 1 if regime == self._regime else 1) if regime else 0
+            self._regime = regime
             self.holding = self._inside > HOLD_DWELL_PERIODS
         unscheduled, scheduled = self._designs[self.holding]
         nearest = self.controller
@@ -178,7 +182,7 @@ class AxisController:
     def reset(self, previous_input: Optional[float] = None) -> None:
         """Forget the memory; the next step starts bumpless from the actuator position."""
         self.controller.reset(previous_input)
-        self.holding, self._inside = False, 0
+        self.holding, self._inside, self._regime = False, 0, 0
         if self.estimator is not None:
             self.estimator.reset()
         if self.current_observer is not None:
