@@ -24,28 +24,39 @@ so; a SIGINT in that window would otherwise end in a KeyboardInterrupt
 traceback.  Here it exits with status 130 (128 + SIGINT) and no traceback.
 """
 
-from importlib.metadata import entry_points
+from importlib.metadata import distribution, EntryPoint, PackageNotFoundError
 from pathlib import Path
 import sys
 from typing import Optional
 
 #: Entry-point group that maps each executable to its ``module:function``.
 GROUP = 'auv_mpc_ros.executables'
+#: The distribution whose entry points are read (only its own: scanning every installed
+#: distribution for the group takes ~0.1 s in a venv with the ROS wheels).
+DISTRIBUTION = 'auv_mpc_ros'
 #: Exit status of a program stopped by SIGINT before it could handle it.
 INTERRUPTED = 130
+
+
+def _entry_point(name: str) -> Optional[EntryPoint]:
+    """Return the entry point of executable ``name`` in :data:`GROUP`, None if there is none."""
+    try:
+        matches = distribution(DISTRIBUTION).entry_points.select(group=GROUP, name=name)
+    except PackageNotFoundError:
+        return None
+    return next(iter(matches), None)
 
 
 def main(name: Optional[str] = None) -> int:
     """Run the executable ``name`` (default: this program's name); 130 on an early Ctrl-C."""
     name = name or Path(sys.argv[0]).name
     try:
-        matches = entry_points(group=GROUP, name=name)
-        if not matches:
+        entry = _entry_point(name)
+        if entry is None:
             print(f'{name}: not an executable of auv_mpc_ros (reinstall the package?)',
                   file=sys.stderr)
             return 1
-        target = next(iter(matches)).load()
-        return target()
+        return entry.load()()
     except KeyboardInterrupt:
         return INTERRUPTED
 
