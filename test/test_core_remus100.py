@@ -16,6 +16,8 @@
 
 from dataclasses import fields, replace
 import math
+import subprocess
+import sys
 
 from auv_mpc_ros.core.actuators import ActuatorLimits
 from auv_mpc_ros.core.config import load_params
@@ -361,3 +363,27 @@ def test_rk4_converges_at_fourth_order():
     fine = np.max(np.abs(finals[0.02] - finals[0.01]))
     # Richardson: the error ratio of dt 0.04 vs 0.02 (both against 0.01) is 17 for 4th order.
     assert 0.0 < fine < 1e-6 and coarse / fine > 10.0
+
+
+#: Run in a fresh interpreter, where nothing has loaded the compiled plants yet.
+_LOADED_AT_CONSTRUCTION = """
+from auv_mpc_ros.core import linear_plant, remus100
+from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.scenarios import load_scenario
+from auv_mpc_ros.core.simulation import build_closed_loop, simulate
+for name, kernel in (('linear', linear_plant.integrate_linear), ('remus100', remus100.integrate)):
+    assert not kernel.signatures, name
+    plant, autopilot, _ = build_closed_loop(load_params(), name)
+    loaded = list(kernel.signatures)
+    simulate(plant, autopilot, load_scenario('paper-depth', name), duration=1.0)
+    print(name, len(loaded), list(kernel.signatures) == loaded)
+"""
+
+
+def test_the_compiled_integrator_is_loaded_with_the_plant_not_in_the_timed_loop():
+    # The real-time factor of a run is the loop's; numba's one-off load of the compiled
+    # integrator (~0.2 s a process, more than the loop of a 300 s run) must happen before.
+    process = subprocess.run([sys.executable, '-c', _LOADED_AT_CONSTRUCTION],
+                             capture_output=True, text=True, timeout=300)
+    assert process.returncode == 0, process.stderr
+    assert process.stdout.split('\n')[:2] == ['linear 1 True', 'remus100 1 True']

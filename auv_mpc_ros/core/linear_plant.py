@@ -147,6 +147,10 @@ class LinearPlant(FixedStepPlant):
         self._speed = speed
         self._limits = limits
         self._commands = np.zeros(len(inputs))
+        # Load the compiled integrator now (zero steps on a scratch state), not in the
+        # first step of a timed run.
+        integrate_linear(self._x.copy(), self._index, self.Ad, self.Bd, self._commands, self.dt,
+                         0)
 
     def trim_thrust(self, speed: float) -> float:
         """Return the thrust (N) that holds surge ``speed`` (m/s) steady on the speed model."""

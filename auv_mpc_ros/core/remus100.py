@@ -564,6 +564,11 @@ class Remus100Plant(FixedStepPlant):
         self._commands = np.zeros(3)
         #: The integrated array: the state, then the shaft speed (rps; 0 unless rpm propulsion).
         self._integrated = np.zeros(_N_STATES + 1)
+        # Load the compiled integrator now (zero steps on a scratch state): numba's one-off
+        # cache load (~0.2 s a process) then never lands in the first step of a timed run.
+        integrate(self._integrated.copy(), self._commands, self._coefficients,
+                  self._mass_inverse, self._limit_values, self._propeller, self._current_ned,
+                  self.dt, 0)
 
     def reset(self, initial: VehicleState) -> None:
         """Restart at ``initial``; with rpm propulsion the shaft turns to give its thrust."""
