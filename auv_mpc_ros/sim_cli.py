@@ -27,6 +27,7 @@ from typing import Optional, Sequence, TextIO
 
 from auv_mpc_ros import mission_cli
 from auv_mpc_ros.core.autopilot import AXES, match_plant, node_name
+from auv_mpc_ros.core.autopilot_cache import cached_autopilot
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, run_report, trajectory_metrics
 from auv_mpc_ros.core.plant_base import PlantDivergedError
@@ -36,7 +37,7 @@ from auv_mpc_ros.core.run_files import check_writable, write_json
 from auv_mpc_ros.core.scenarios import (
     custom_scenario, load_scenario, load_scenario_table, scenario_from_dict, SETPOINT_NAMES)
 from auv_mpc_ros.core.setpoint_range import check_setpoints
-from auv_mpc_ros.core.simulation import control_steps, run_scenario
+from auv_mpc_ros.core.simulation import build_closed_loop, control_steps, simulate
 from auv_mpc_ros.core.vehicle import Setpoints
 from auv_mpc_ros.entry_points import INTERRUPTED
 
@@ -135,8 +136,10 @@ def _run(args: argparse.Namespace) -> int:
     show_progress = {'auto': sys.stderr.isatty(), 'always': True, 'never': False}[args.progress]
     progress = ProgressBar(sys.stderr, f'{scenario.name} on {plant_name}') \
         if show_progress else None
-    trajectory = run_scenario(scenario, plant_name, params, duration=args.duration,
-                              seed=args.seed, progress=progress)
+    plant, autopilot, _ = build_closed_loop(params, plant_name, args.seed,
+                                            build_autopilot=cached_autopilot)
+    trajectory = simulate(plant, autopilot, scenario, duration=args.duration,
+                          plant_name=plant_name, progress=progress)
     limits = params_limits(match_plant(params, plant_name))  # the limits flown (the vehicle's)
     metrics = trajectory_metrics(trajectory, limits)
     write_csv(trajectory, out / 'trajectory.csv')

@@ -13,16 +13,19 @@
 # limitations under the License.
 
 """
-Test-session setup: keep DDS on this machine and make the ament index findable.
+Test-session setup: keep DDS on this machine, make the ament index findable, private cache.
 
 Runs before any test module imports rclpy, so every Context created in the
 suite discovers peers on loopback only, in a domain private to this run.
 """
 
+import atexit
 import itertools
 import os
 import random
+import shutil
 import sys
+import tempfile
 from types import SimpleNamespace
 
 import pytest
@@ -30,6 +33,11 @@ import pytest
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 101)))
 os.environ.setdefault('AMENT_PREFIX_PATH', sys.prefix)
+# The autopilot cache of auv_mpc_sim (core/autopilot_cache.py): a fresh one per session,
+# never the user's.
+_CACHE = tempfile.mkdtemp(prefix='auv_mpc_ros_test_cache_')
+atexit.register(shutil.rmtree, _CACHE, ignore_errors=True)
+os.environ.setdefault('AUV_MPC_ROS_CACHE', _CACHE)
 
 _namespaces = itertools.count()
 

@@ -245,8 +245,9 @@ def simulate(plant: Plant, autopilot: Autopilot, scenario: Scenario,
 
 
 def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optional[str] = None,
-                      seed: Optional[int] = None,
-                      match_models: bool = True) -> Tuple[Plant, Autopilot, str]:
+                      seed: Optional[int] = None, match_models: bool = True,
+                      build_autopilot: Callable[[Mapping], Autopilot] = Autopilot.from_params
+                      ) -> Tuple[Plant, Autopilot, str]:
     """
     Build the plant and the autopilot of a params file.
 
@@ -256,6 +257,8 @@ def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optio
     :param match_models: fly the plant with its own fin models
         (:func:`~auv_mpc_ros.core.autopilot.match_plant`); False keeps the params'
         ``model.*`` choices, e.g. to study model mismatch.
+    :param build_autopilot: builds the autopilot of the (matched) params, e.g.
+        :func:`~auv_mpc_ros.core.autopilot_cache.cached_autopilot`.
     :return: (plant, autopilot, plant name).
     """
     plant_params = dict(params['plant_simulator'])
@@ -266,7 +269,7 @@ def build_closed_loop(params: Mapping[str, Mapping[str, Any]], plant_name: Optio
     plant = make_plant(plant_params, params.get('speed_controller'))
     if match_models:
         params = match_plant(params, plant_params['plant'])
-    return plant, Autopilot.from_params(params), plant_params['plant']
+    return plant, build_autopilot(params), plant_params['plant']
 
 
 def run_scenario(scenario: Union[str, Scenario], plant_name: Optional[str] = None,
