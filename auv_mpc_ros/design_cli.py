@@ -21,6 +21,7 @@ from typing import Optional, Sequence
 
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.report import design_report, format_report
+from auv_mpc_ros.entry_points import run_command
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -33,11 +34,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         'config/auv_mpc.yaml)')
     parser.add_argument('--json', action='store_true', help='print JSON instead of text')
     args = parser.parse_args(argv)
-    try:
-        report = design_report(load_params(args.params_file))
-    except (OSError, ValueError) as error:
-        print('auv_mpc_design: error: ' + ' '.join(str(error).split()), file=sys.stderr)
-        return 2
+    return run_command('auv_mpc_design', lambda: _print_report(args))
+
+
+def _print_report(args: argparse.Namespace) -> int:
+    report = design_report(load_params(args.params_file))
     print(json.dumps(report, indent=2) if args.json else format_report(report))
     return 0
 

@@ -16,6 +16,9 @@
 """
 The console scripts' common entry: Ctrl-C while the program loads exits quietly.
 
+:func:`run_command` is the commands' common error handling: a user error is one
+line and a non-zero exit status, never a traceback.
+
 Every executable of ``setup.py`` is installed as a console script that calls
 :func:`main`; :func:`main` looks up the real target by the executable's name
 in the ``auv_mpc_ros.executables`` entry-point group (the same table) and
@@ -27,7 +30,7 @@ traceback.  Here it exits with status 130 (128 + SIGINT) and no traceback.
 from importlib.metadata import distribution, EntryPoint, PackageNotFoundError
 from pathlib import Path
 import sys
-from typing import Optional
+from typing import Callable, Mapping, Optional, Tuple, Type
 
 #: Entry-point group that maps each executable to its ``module:function``.
 GROUP = 'auv_mpc_ros.executables'
@@ -36,6 +39,28 @@ GROUP = 'auv_mpc_ros.executables'
 DISTRIBUTION = 'auv_mpc_ros'
 #: Exit status of a program stopped by SIGINT before it could handle it.
 INTERRUPTED = 130
+#: Exit status and message prefix of each class of user error, for :func:`run_command`.
+UserErrors = Mapping[Type[BaseException], Tuple[int, str]]
+#: A file that cannot be read or written, a bad value: exit status 2.
+USER_ERRORS: UserErrors = {OSError: (2, ''), ValueError: (2, '')}
+
+
+def run_command(program: str, run: Callable[[], int], errors: UserErrors = USER_ERRORS) -> int:
+    """
+    Return ``run()``, the exit status of a command; a user error is one line, never a traceback.
+
+    An exception of a class of ``errors`` (the first that matches, in order) prints
+    ``PROGRAM: error: PREFIX MESSAGE`` as one line on stderr and returns its status;
+    Ctrl-C returns :data:`INTERRUPTED`.  Anything else is a bug and propagates.
+    """
+    try:
+        return run()
+    except KeyboardInterrupt:
+        return INTERRUPTED
+    except tuple(errors) as error:
+        status, prefix = next(value for kind, value in errors.items() if isinstance(error, kind))
+        print(f'{program}: error: {prefix}' + ' '.join(str(error).split()), file=sys.stderr)
+        return status
 
 
 def _entry_point(name: str) -> Optional[EntryPoint]:

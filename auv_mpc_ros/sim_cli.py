@@ -39,7 +39,7 @@ from auv_mpc_ros.core.scenarios import (
 from auv_mpc_ros.core.setpoint_range import check_setpoints
 from auv_mpc_ros.core.simulation import build_closed_loop, control_steps, simulate
 from auv_mpc_ros.core.vehicle import Setpoints
-from auv_mpc_ros.entry_points import INTERRUPTED
+from auv_mpc_ros.entry_points import run_command, USER_ERRORS
 
 PROGRAM = 'auv_mpc_sim'
 BAR_WIDTH = 40
@@ -157,22 +157,15 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+#: The user errors of a run: bad input (2) or a plant that diverged (1).
+ERRORS = {**USER_ERRORS, MemoryError: (2, 'out of memory; give a shorter --duration'),
+          PlantDivergedError: (1, 'the closed loop diverged: ')}
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the command line; return the exit code (0 ok, 1 plant diverged, 2 bad input)."""
     args = _parser().parse_args(argv)
-    try:
-        return _run(args)
-    except (OSError, ValueError) as error:
-        print(f'{PROGRAM}: error: ' + ' '.join(str(error).split()), file=sys.stderr)
-        return 2
-    except MemoryError:
-        print(f'{PROGRAM}: error: out of memory; give a shorter --duration', file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        return INTERRUPTED
-    except PlantDivergedError as error:
-        print(f'{PROGRAM}: error: the closed loop diverged: {error}', file=sys.stderr)
-        return 1
+    return run_command(PROGRAM, lambda: _run(args), ERRORS)
 
 
 if __name__ == '__main__':

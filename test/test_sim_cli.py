@@ -120,3 +120,25 @@ def test_metrics_json_is_strict_json(tmp_path):
     assert main(['--scenario', 'paper-speed', '--plant', 'linear', '--duration', '10',
                  '--out', str(out), '--no-plots']) == 0
     json.loads((out / 'metrics.json').read_text(), parse_constant=_refuse)
+
+
+def _raise(error):
+    def run():
+        raise error
+    return run
+
+
+def test_run_command_turns_a_user_error_into_one_line_and_a_status(capsys):
+    from auv_mpc_ros.core.plant_base import PlantDivergedError
+    from auv_mpc_ros.entry_points import INTERRUPTED, run_command
+    from auv_mpc_ros.sim_cli import ERRORS
+    assert run_command('prog', lambda: 0) == 0
+    assert run_command('prog', _raise(ValueError('bad\n  value'))) == 2
+    assert capsys.readouterr().err == 'prog: error: bad value\n'
+    assert run_command('prog', _raise(PlantDivergedError('pitch 89 deg')), ERRORS) == 1
+    assert capsys.readouterr().err == 'prog: error: the closed loop diverged: pitch 89 deg\n'
+    assert run_command('prog', _raise(MemoryError()), ERRORS) == 2
+    assert 'out of memory' in capsys.readouterr().err
+    assert run_command('prog', _raise(KeyboardInterrupt())) == INTERRUPTED
+    with pytest.raises(TypeError):  # a bug is not a user error: it keeps its traceback
+        run_command('prog', _raise(TypeError('a bug')))

@@ -38,6 +38,7 @@ from auv_mpc_ros.campaign.results import (
 from auv_mpc_ros.campaign.runs import (
     empty_row, fly_index, make_context, STATUS_ERROR, STATUS_OK)
 from auv_mpc_ros.campaign.spec import CampaignSpec, load_spec
+from auv_mpc_ros.entry_points import INTERRUPTED, run_command
 
 PROGRAM = 'auv_mpc_campaign'
 BAR_WIDTH = 30
@@ -214,7 +215,7 @@ def _run(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             print(f'\n{PROGRAM}: interrupted; {len(ResultsTable(out, spec).finished)} of '
                   f'{spec.n_runs} runs kept in {out}/ (rerun to resume)', file=sys.stderr)
-            return 130
+            return INTERRUPTED
     finally:
         client.close()
         if cluster is not None:
@@ -234,11 +235,7 @@ def _run(args: argparse.Namespace) -> int:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the command line; return the exit code (0 ok, 2 bad input, 130 interrupted)."""
     args = _parser().parse_args(argv)
-    try:
-        return _run(args)
-    except (OSError, ValueError) as error:
-        print(f'{PROGRAM}: error: {error}', file=sys.stderr)
-        return 2
+    return run_command(PROGRAM, lambda: _run(args))
 
 
 if __name__ == '__main__':
