@@ -16,10 +16,12 @@ import atexit
 from glob import glob
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 
 from setuptools import find_packages, setup
+from setuptools.command.build_py import build_py
 
 PACKAGE = 'auv_mpc_ros'
 
@@ -76,6 +78,25 @@ def _ros2_run_launchers():
     return paths
 
 
+class BuildPyAndKernels(build_py):
+    """Build the package, and its plants' kernels ahead of time (auv_mpc_ros/core/kernels.py)."""
+
+    def run(self):
+        super().run()
+        if self.dry_run:
+            return
+        # A subprocess: the kernels need numba (and a C compiler), which a build environment
+        # may lack; the package then compiles them just in time instead.
+        process = subprocess.run(
+            [sys.executable, '-m', PACKAGE + '.core.kernels',
+             os.path.abspath(os.path.join(self.build_lib, PACKAGE, 'core'))],
+            cwd=os.path.dirname(os.path.abspath(__file__)), capture_output=True, text=True)
+        if process.returncode != 0:
+            last = (process.stderr.strip().splitlines() or ['?'])[-1]
+            print(f'warning: the plant kernels are not compiled ahead of time ({last}); '
+                  'they will be compiled just in time', file=sys.stderr)
+
+
 setup(
     name=PACKAGE,
     version='0.1.0',
@@ -121,6 +142,7 @@ setup(
             'colcon-common-extensions',
         ],
     },
+    cmdclass={'build_py': BuildPyAndKernels},
     zip_safe=True,
     maintainer='auv_mpc_ros developers',
     maintainer_email='dev@auv-mpc-ros.invalid',

@@ -16,6 +16,7 @@
 
 from dataclasses import fields, replace
 import math
+import os
 import subprocess
 import sys
 
@@ -383,7 +384,9 @@ for name, kernel in (('linear', linear_plant.integrate_linear), ('remus100', rem
 def test_the_compiled_integrator_is_loaded_with_the_plant_not_in_the_timed_loop():
     # The real-time factor of a run is the loop's; numba's one-off load of the compiled
     # integrator (~0.2 s a process, more than the loop of a 300 s run) must happen before.
+    # (numba's JIT: the kernels built ahead of time have no load to speak of.)
     process = subprocess.run([sys.executable, '-c', _LOADED_AT_CONSTRUCTION],
-                             capture_output=True, text=True, timeout=300)
+                             capture_output=True, text=True, timeout=300,
+                             env={**os.environ, 'AUV_MPC_ROS_JIT': '1'})
     assert process.returncode == 0, process.stderr
     assert process.stdout.split('\n')[:2] == ['linear 1 True', 'remus100 1 True']

@@ -26,9 +26,9 @@ saturated command at once, still rate-limited (see :func:`instant_actuators`).
 from dataclasses import astuple, dataclass
 import math
 
-from numba import njit
 import numpy as np
 
+from .kernels import kernel
 from .vehicle import Commands
 
 #: Order of :meth:`ActuatorLimits.to_array`, as read by the compiled code.
@@ -80,12 +80,12 @@ class ActuatorLimits:
         return np.array(astuple(self), dtype=float)
 
 
-@njit(cache=True)
+@kernel
 def _clip(value, low, high):
     return min(max(value, low), high)
 
 
-@njit(cache=True)
+@kernel
 def actuator_rates(rudder, stern_plane, thrust, commands, limits, out):
     """
     Write the time derivatives of (rudder, stern_plane, thrust) into ``out``.
@@ -110,7 +110,7 @@ def actuator_rates(rudder, stern_plane, thrust, commands, limits, out):
         out[2] = (_clip(commands[0], limits[3], limits[4]) - thrust) / thrust_tau
 
 
-@njit(cache=True)
+@kernel
 def instant_actuators(x, i_rudder, i_stern_plane, i_thrust, commands, limits, dt):
     """
     Move the zero-lag actuators of state ``x`` to their saturated commands, in place.

@@ -26,8 +26,9 @@ under the SHA-256 of everything the build depends on:
   with floats written exactly;
 - the bytes of every file a string parameter names (vehicle files, identified
   models) and of every shipped vehicle file;
-- the source of the whole package, and the versions of Python, numpy, scipy,
-  numba and daqp, the machine and the BLAS thread settings.
+- the source of the whole package, the build of its compiled kernels
+  (:mod:`auv_mpc_ros.core.kernels`), the installed Python, numpy, scipy and
+  daqp, the machine and the BLAS thread settings.
 
 So a changed parameter, file, code or library is another key (a miss and a
 fresh build), never a stale hit.  Each entry also carries the SHA-256 of its
@@ -43,7 +44,7 @@ as private as the user's home (it is created with mode 0700).
 """
 
 import hashlib
-from importlib.metadata import version
+import importlib.util
 import json
 import os
 from pathlib import Path
@@ -53,11 +54,10 @@ import sys
 import tempfile
 from typing import Any, Iterator, Mapping, Optional
 
-import daqp
-import numba
 import numpy as np
 
 from .autopilot import Autopilot
+from .kernels import build_identity
 from .vehicle_file import vehicle_path, vehicles_dir
 
 #: Environment variable naming the cache folder, or ``off``.
@@ -97,10 +97,18 @@ def _file_digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+def _installed(module: str) -> str:
+    """Return the file of an installed module with its size and time: new on any reinstall."""
+    origin = importlib.util.find_spec(module).origin
+    stat = os.stat(origin)
+    return f'{origin} {stat.st_size} {stat.st_mtime_ns}'
+
+
 def _library_versions() -> Mapping[str, str]:
-    # numba compiles the linearised plant; scipy and daqp: their installed versions.
-    return {'python': sys.version, 'numpy': np.__version__, 'numba': numba.__version__,
-            'scipy': version('scipy'), 'daqp': version('daqp'), 'daqp_module': daqp.__file__}
+    # The compiled plant linearised, and the libraries of the design (scipy is not
+    # imported on a hit: its installed files stand for its version).
+    return {'python': sys.version, 'numpy': np.__version__, 'kernels': build_identity(),
+            'scipy': _installed('scipy'), 'daqp': _installed('daqp')}
 
 
 def cache_key(params_by_node: Mapping[str, Mapping[str, Any]]) -> str:

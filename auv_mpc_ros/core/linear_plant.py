@@ -30,10 +30,10 @@ fields are the commands applied, clipped to the fin and thrust limits when
 
 from typing import Optional
 
-from numba import njit
 import numpy as np
 
 from .actuators import ActuatorLimits
+from .kernels import kernel
 from .models import depth_model, LinearModel, speed_model, steering_model, zoh
 from .plant_base import FixedStepPlant, SensorNoise
 from .vehicle import Commands, STATE_FIELDS
@@ -54,7 +54,7 @@ _STERN_PLANE = STATE_FIELDS.index('stern_plane')
 _THRUST = STATE_FIELDS.index('thrust')
 
 
-@njit(cache=True)
+@kernel
 def integrate_linear(x, index, ad, bd, commands, dt, n_steps):
     """
     Advance the full state array ``x`` in place by ``n_steps`` ZOH steps of ``dt`` seconds.

@@ -43,10 +43,10 @@ vehicle ~5 deg), fin drag and stall, the free surface, waves.
 
 import math
 
-from numba import njit
 import numpy as np
 
 from .actuators import actuator_rates, instant_actuators
+from .kernels import kernel
 from .vehicle import STATE_FIELDS
 
 #: Indices in the integrated array (STATE_FIELDS order, then the shaft speed).
@@ -61,7 +61,7 @@ RPM = N_STATES
 MAX_PITCH = math.radians(89.0)
 
 
-@njit(cache=True)
+@kernel
 def rpm_for_thrust(thrust, speed, a, b, rpm_max):
     """Shaft speed n >= 0 (rps) solving ``a n^2 + b speed n = thrust``, clipped to rpm_max."""
     linear = b * speed
@@ -69,7 +69,7 @@ def rpm_for_thrust(thrust, speed, a, b, rpm_max):
     return min(max((-linear + math.sqrt(discriminant)) / (2.0 * a), 0.0), rpm_max)
 
 
-@njit(cache=True)
+@kernel
 def surge_through_water(x, current):
     """Surge velocity through the water (m/s) of state ``x`` in the NED ``current``."""
     c_theta = math.cos(x[4])
@@ -78,7 +78,7 @@ def surge_through_water(x, current):
                    - s_theta * current[2])
 
 
-@njit(cache=True)
+@kernel
 def derivative(x, commands, coefficients, mass_inverse, limits, propeller, current, out):
     """
     Write dx/dt of the 16-element state ``x`` (STATE_FIELDS, then shaft speed) into ``out``.
@@ -201,7 +201,7 @@ def derivative(x, commands, coefficients, mass_inverse, limits, propeller, curre
         out[THRUST] = 0.0
 
 
-@njit(cache=True)
+@kernel
 def integrate(x, commands, coefficients, mass_inverse, limits, propeller, current, dt,
               n_steps):
     """
