@@ -46,7 +46,6 @@ import math
 from typing import Any, Mapping, Sequence
 
 import numpy as np
-from scipy.linalg import expm
 
 from .controller import Controller, InputLimits, MpcSettings, StateLimit
 from .design import design_continuous, MpcDesign
@@ -109,6 +108,7 @@ class ContinuousController(Controller):
         G[:n, n:n + terms] = design.B @ design.L0[None, :]
         G[n:n + terms, n:n + terms] = design.A_laguerre.T
         G[n + terms:, :n_m] = np.eye(n_m)
+        from scipy.linalg import expm  # only when designing (see core/design.py)
         transition = expm(G * period)
         rates = np.empty((samples, terms))
         free = np.empty((samples, n_m, n))

@@ -37,11 +37,13 @@ from typing import Optional, Sequence, Tuple
 
 import daqp
 import numpy as np
-from scipy.linalg import solve_triangular
 
 from .design import design_discrete, discrete_prediction, MpcDesign
 from .frames import wrap_angle
 from .models import IMPLAUSIBLE, LinearModel
+
+# scipy.linalg (~0.1 s to import) is imported where used: a run started from the autopilot
+# cache (core/autopilot_cache.py) designs nothing and never needs it.
 
 #: DAQP's "infinite" bound.
 _INFINITY = 1e30
@@ -311,6 +313,7 @@ class Controller:
         # on the 1e-4 coefficients, even with its proximal iteration.
         n_slack = len(self.state_limits)
         U = self.design.omega_factor
+        from scipy.linalg import solve_triangular
         G_xi = solve_triangular(U, self._G.T, trans='T').T
         slack_block = np.zeros((self._G.shape[0], n_slack))
         for slack in range(n_slack):

@@ -30,10 +30,12 @@ import enum
 from typing import Optional
 
 import numpy as np
-from scipy.linalg import cholesky, expm, qr, solve_triangular
 
 from .laguerre import continuous_laguerre, discrete_laguerre
 from .models import augment_continuous, augment_discrete, LinearModel
+
+# scipy.linalg (~0.1 s to import) is imported where used: a run started from the autopilot
+# cache (core/autopilot_cache.py) designs nothing and never needs it.
 
 
 class DesignForm(enum.Enum):
@@ -179,6 +181,7 @@ def design_discrete(model: LinearModel, pole: float, terms: int, horizon: int,
                    np.sqrt(R) * np.eye(terms)])
     F = np.vstack([np.einsum('rn,mnk->mrk', W, prediction.state_free).reshape(-1, A.shape[0]),
                    np.zeros((terms, A.shape[0]))])
+    from scipy.linalg import qr, solve_triangular
     Q_s, R_s = qr(S, mode='economic')
     gain_matrix = solve_triangular(R_s, Q_s.T @ F)
     return _finish(DesignForm.DISCRETE, model, A, B, C, Q, R, pole, terms, horizon, A_l, L0,
@@ -201,6 +204,7 @@ def _exponential_gramian(G: np.ndarray, weight: np.ndarray, duration: float) -> 
     van_loan[:d, :d] = -G.T
     van_loan[:d, d:] = weight
     van_loan[d:, d:] = G
+    from scipy.linalg import expm
     E = expm(van_loan * step)
     transition = E[d:, d:]
     W = transition.T @ E[:d, d:]
@@ -245,5 +249,6 @@ def design_continuous(model: LinearModel, pole: float, terms: int, prediction_ti
     Omega = W[n:, n:] + R * np.eye(terms)
     Psi = W[n:, :n]
     gain_matrix = np.linalg.solve(Omega, Psi)
+    from scipy.linalg import cholesky
     return _finish(DesignForm.CONTINUOUS, model, A, B, C, Q, R, pole, terms, prediction_time,
                    A_p, L0, Omega, Psi, gain_matrix, cholesky(Omega))

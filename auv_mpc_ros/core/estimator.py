@@ -33,10 +33,12 @@ corrected with full rudder.
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
-from scipy.linalg import solve_discrete_are
 
 from .frames import wrap_angle
 from .models import IMPLAUSIBLE, LinearModel
+
+# scipy.linalg (~0.1 s to import) is imported where used: a run started from the autopilot
+# cache (core/autopilot_cache.py) designs nothing and never needs it.
 
 
 class DisturbanceKalmanFilter:
@@ -96,6 +98,7 @@ class DisturbanceKalmanFilter:
             noise.append(current_std ** 2)
         Q = np.diag(noise)
         R = np.diag(measurement_std ** 2)
+        from scipy.linalg import solve_discrete_are
         P = solve_discrete_are(A.T, C.T, Q, R)
         self.gain = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
         correct = np.eye(n + extra) - self.gain @ C

@@ -24,7 +24,9 @@ from dataclasses import dataclass, field
 from typing import Sequence, Tuple
 
 import numpy as np
-from scipy.linalg import expm
+
+# scipy.linalg (~0.1 s to import) is imported where used: a run started from the autopilot
+# cache (core/autopilot_cache.py) designs nothing and never needs it.
 
 #: Nominal surge speed of the paper's linearisation (m/s), REMUS 100 at 3 knots.
 NOMINAL_SPEED = 1.54
@@ -150,6 +152,7 @@ def zoh(A: np.ndarray, B: np.ndarray, sample_time: float) -> Tuple[np.ndarray, n
     block = np.zeros((n + m, n + m))
     block[:n, :n] = A
     block[:n, n:] = B
+    from scipy.linalg import expm
     phi = expm(block * sample_time)
     return phi[:n, :n], phi[:n, n:]
 
