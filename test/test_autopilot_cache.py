@@ -83,6 +83,8 @@ def test_a_hit_is_loaded_not_built_and_flies_bit_for_bit_as_a_fresh_build(
     _no_build(monkeypatch)
     loaded = cached_autopilot(matched)
     assert loaded is not first
+    model = loaded.controllers['depth'].controller.model
+    assert not model.A.flags.writeable  # frozen as built
     assert _same_flight(_fly(matched, loaded), fresh)
 
 

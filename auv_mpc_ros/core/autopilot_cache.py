@@ -78,7 +78,12 @@ def cache_dir() -> Optional[Path]:
         return None
     if chosen:
         return Path(chosen).expanduser()
-    base = os.environ.get('XDG_CACHE_HOME') or Path.home() / '.cache'
+    base = os.environ.get('XDG_CACHE_HOME')
+    if not base:
+        try:
+            base = Path.home() / '.cache'
+        except (KeyError, RuntimeError):  # no home directory: no cache
+            return None
     return Path(base) / 'auv_mpc_ros' / 'autopilots'
 
 
@@ -165,17 +170,23 @@ def _store(folder: Path, path: Path, autopilot: Autopilot) -> None:
     """Write the entry atomically and keep the newest :data:`MAX_ENTRIES`; errors ignored."""
     payload = pickle.dumps(autopilot, protocol=pickle.HIGHEST_PROTOCOL)
     digest = hashlib.sha256(payload).hexdigest().encode()
+    temporary = None
     try:
         folder.mkdir(mode=0o700, parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=folder, suffix='.tmp', delete=False) as stream:
+            temporary = Path(stream.name)
             stream.write(_MAGIC + digest + b'\n' + payload)
-        os.replace(stream.name, path)
+        os.replace(temporary, path)
+        temporary = None
         entries = sorted(folder.glob('*' + _SUFFIX), key=lambda p: p.stat().st_mtime,
                          reverse=True)
         for old in entries[MAX_ENTRIES:]:
             old.unlink()
     except OSError:
         pass  # a cache that cannot be written only costs the next start-up the build
+    finally:
+        if temporary is not None:
+            temporary.unlink(missing_ok=True)
 
 
 def cached_autopilot(params_by_node: Mapping[str, Mapping[str, Any]]) -> Autopilot:
