@@ -26,6 +26,7 @@ import sys
 from typing import Any, Callable, Mapping, TextIO
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
+from auv_mpc_ros.core.autopilot_cache import cached_autopilot
 from auv_mpc_ros.core.guidance import LosLaw
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, trajectory_metrics
 from auv_mpc_ros.core.mission import find_mission_file, load_mission
@@ -62,7 +63,7 @@ def run(args: argparse.Namespace, params: Mapping[str, Mapping[str, Any]], plant
     out = check_writable(args.out if args.out is not None
                          else Path('runs') / f'{mission.name}_{plant_name}')
     flown = run_mission(mission, plant_name, params, law=law, duration=args.duration,
-                        seed=args.seed, progress=progress)
+                        seed=args.seed, progress=progress, build_autopilot=cached_autopilot)
     report = write_mission(flown, out, params, plots=not args.no_plots)
     trajectory = flown.trajectory
     print(f'{mission.name} on {plant_name}: {trajectory.duration:g} s simulated in '

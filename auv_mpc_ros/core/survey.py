@@ -30,7 +30,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .autopilot import node_name
+from .autopilot import Autopilot, node_name
 from .config import load_params
 from .guidance import (build_legs, cross_current, GuidanceOutput, GuidanceSettings, Leg, LosLaw,
                        path_angle, Waypoint)
@@ -177,7 +177,9 @@ def run_mission(mission: Mission, plant_name: Optional[str] = None,
                 law: Optional[LosLaw] = None, duration: Optional[float] = None,
                 seed: Optional[int] = None,
                 progress: Optional[Callable[[int, int], None]] = None,
-                through_odometry: bool = False) -> MissionRun:
+                through_odometry: bool = False,
+                build_autopilot: Callable[[Mapping], Autopilot] = Autopilot.from_params
+                ) -> MissionRun:
     """
     Fly ``mission`` headless on a fresh closed loop and log the guidance.
 
@@ -189,11 +191,13 @@ def run_mission(mission: Mission, plant_name: Optional[str] = None,
     :param seed: sensor-noise seed instead of ``plant_simulator.seed``.
     :param progress: passed to :func:`~auv_mpc_ros.core.simulation.simulate`,
         as is ``through_odometry``.
+    :param build_autopilot: passed to :func:`~auv_mpc_ros.core.simulation.build_closed_loop`.
     """
     params = load_params() if params is None else params
     guide = make_guide(params, law)
     guide.set_path(mission.waypoints)
-    plant, autopilot, plant_name = build_closed_loop(params, plant_name, seed)
+    plant, autopilot, plant_name = build_closed_loop(params, plant_name, seed,
+                                                     build_autopilot=build_autopilot)
     current = plant_current(plant)
     if duration is None:
         duration = estimated_duration(build_legs(mission.waypoints, guide.settings.dive_angle),
