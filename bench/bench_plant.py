@@ -18,6 +18,8 @@ Throughput of the plants: integration steps per second and times real time.
 Each plant flies 1000 s of vehicle time in calls of 0.2 s (the control period,
 as the closed loop calls it) with slowly varying commands, after one warm-up
 call that loads or compiles the numba code.  Prints a table; asserts nothing.
+The installed package flies the kernels built ahead of time; ``AUV_MPC_ROS_JIT=1``
+compares numba's JIT (core/kernels.py).
 
 Run: .venv/bin/python bench/bench_plant.py
 """
@@ -25,6 +27,7 @@ Run: .venv/bin/python bench/bench_plant.py
 import math
 import time
 
+from auv_mpc_ros.core.kernels import COMPILED_BY
 from auv_mpc_ros.core.linear_plant import LinearPlant
 from auv_mpc_ros.core.remus100 import Remus100Plant
 from auv_mpc_ros.core.vehicle import Commands, VehicleState
@@ -53,7 +56,7 @@ def main() -> None:
     """Print steps/s and the real-time factor of each plant."""
     calls = round(VEHICLE_TIME / CALL)
     print(f'{VEHICLE_TIME:.0f} s of vehicle time in {calls} calls of {CALL} s, '
-          f'best of {REPEATS}')
+          f'best of {REPEATS}; kernels compiled {COMPILED_BY}')
     print(f'{"plant":10} {"dt (s)":>7} {"steps":>8} {"wall (s)":>9} {"steps/s":>12} '
           f'{"x real time":>12} {"us/call":>8}')
     for name, plant in (('remus100', Remus100Plant()), ('linear', LinearPlant())):
