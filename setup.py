@@ -85,11 +85,13 @@ class BuildPyAndKernels(build_py):
         super().run()
         if self.dry_run:
             return
+        target = os.path.abspath(os.path.join(self.build_lib, PACKAGE, 'core'))
+        for stale in glob(os.path.join(target, '_kernels_*')):  # of an earlier build
+            os.remove(stale)
         # A subprocess: the kernels need numba (and a C compiler), which a build environment
         # may lack; the package then compiles them just in time instead.
         process = subprocess.run(
-            [sys.executable, '-m', PACKAGE + '.core.kernels',
-             os.path.abspath(os.path.join(self.build_lib, PACKAGE, 'core'))],
+            [sys.executable, '-m', PACKAGE + '.core.kernels', target],
             cwd=os.path.dirname(os.path.abspath(__file__)), capture_output=True, text=True)
         if process.returncode != 0:
             last = (process.stderr.strip().splitlines() or ['?'])[-1]
