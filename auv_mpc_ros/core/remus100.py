@@ -32,13 +32,13 @@ from .actuators import ActuatorLimits
 from .linearisation import comparison_table, linearise
 from .plant_base import FixedStepPlant, PlantDivergedError, SensorNoise
 from .remus100_dynamics import (
-    derivative, integrate, N_STATES, RPM, surge_through_water, THRUST)
+    derivative, integrate, MAX_PITCH, N_STATES, RPM, surge_through_water, THRUST)
 from .remus100_parameters import (
     EQUATION_FIELDS, parameter_table, Remus100Parameters, SWITCH_CHOICES)
 from .vehicle import Commands, VehicleState
 
-__all__ = ['comparison_table', 'EQUATION_FIELDS', 'linearise', 'OceanCurrent', 'parameter_table',
-           'Remus100Parameters', 'Remus100Plant', 'SWITCH_CHOICES']
+__all__ = ['comparison_table', 'EQUATION_FIELDS', 'linearise', 'MAX_PITCH', 'OceanCurrent',
+           'parameter_table', 'Remus100Parameters', 'Remus100Plant', 'SWITCH_CHOICES']
 
 
 @dataclass(frozen=True)
