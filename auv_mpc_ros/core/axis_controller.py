@@ -24,7 +24,7 @@ current observer.  Built by :func:`auv_mpc_ros.core.autopilot.build_axis_control
 from bisect import bisect
 import math
 from operator import attrgetter
-from typing import List, Mapping, Optional, Tuple
+from typing import Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -129,15 +129,18 @@ class AxisController:
         """
         return np.array(self._model_values(state, state.u)[0])
 
-    def _model_values(self, state: VehicleState, surge: float) -> Tuple[List[float], float]:
+    def _model_values(self, state: VehicleState, surge: float) -> Tuple[Sequence[float], float]:
         """Return the model state (with ``surge`` for u) and the actuator position."""
         values = self._read(state)
+        surge_index, pitch_rate_index = self._surge_index, self._pitch_rate_index
+        if surge_index is None and pitch_rate_index is None:
+            return values[:-1], values[-1]
         model_state = list(values[:-1])
-        if self._surge_index is not None:
-            model_state[self._surge_index] = surge
+        if surge_index is not None:
+            model_state[surge_index] = surge
         roll = state.roll
-        if self._pitch_rate_index is not None and roll != 0.0:
-            model_state[self._pitch_rate_index] = (
+        if pitch_rate_index is not None and roll != 0.0:
+            model_state[pitch_rate_index] = (
                 state.q * math.cos(roll) - state.r * math.sin(roll) if math.isfinite(roll)
                 else math.nan)  # an unknown heel: an unknown pitch rate (input held)
         return model_state, values[-1]
@@ -149,27 +152,30 @@ class AxisController:
         if observer is not None:
             surge -= observer.update(state)
         model_state, applied = self._model_values(state, surge)
-        if self._hold_band:
-            error = model_state[self.controller.output_index] - setpoint
-            if self.controller.wrap_output:
+        holding = self.holding
+        band = self._hold_band
+        if band:
+            controller = self.controller
+            error = model_state[controller.output_index] - setpoint
+            if controller.wrap_output:
                 error = wrap_angle(error)
             error = abs(error)
             # Steady: holding the set point, or closing on it with the error clipped.
-            regime = (1 if error < (2.0 if self.holding else 1.0) * self._hold_band
-                      else -1 if error >= self.controller.settings.error_max else 0)
+            regime = (1 if error < (2.0 * band if holding else band)
+                      else -1 if error >= controller.settings.error_max else 0)
             self._inside = (self._inside + 1 if regime == self._regime else 1) if regime else 0
             self._regime = regime
-            self.holding = self._inside > HOLD_DWELL_PERIODS
-        unscheduled, scheduled = self._designs[self.holding]
+            holding = self.holding = self._inside > HOLD_DWELL_PERIODS
+        unscheduled, scheduled = self._designs[holding]
         nearest = self.controller
-        if scheduled:
-            other = self._designs.get(not self.holding)
-            if math.isfinite(surge):
-                nearest = scheduled[bisect(self._switch_speeds, abs(surge))]
-            elif other is not None and nearest in other[1]:  # the other design's twin
-                nearest = scheduled[other[1].index(nearest)]
-        else:
+        if not scheduled:
             nearest = unscheduled
+        elif math.isfinite(surge):
+            nearest = scheduled[bisect(self._switch_speeds, abs(surge))]
+        else:
+            other = self._designs.get(not holding)
+            if other is not None and nearest in other[1]:  # the other design's twin
+                nearest = scheduled[other[1].index(nearest)]
         if nearest is not self.controller:
             nearest.take_memory(self.controller)
             self.controller = nearest
