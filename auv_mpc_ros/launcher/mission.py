@@ -101,6 +101,8 @@ class Mission(Node):
             axis: self.create_publisher(Float64, qos.SETPOINT_TOPICS[axis], qos.SETPOINT_QOS)
             for axis in AXES}
         self._published: Optional[Setpoints] = None
+        # Real time: the set point each controller last said it flies (NaN before it said).
+        self._flown = np.full(len(AXES), math.nan)
         # Rows never seen (a lagging subscriber loses samples) stay NaN.
         self._log = empty_log(capacity)
         self._answered = np.zeros((capacity, len(AXES)), dtype=bool)
@@ -181,8 +183,11 @@ class Mission(Node):
         self._time[row] = row * self.control_period if t is None else t
         if self._first_row_wall is None:
             self._first_row_wall = time.monotonic()
-        self._log['setpoints'][row] = [getattr(self._published, name)
-                                       for name in SETPOINT_NAMES]
+        published = [getattr(self._published, name) for name in SETPOINT_NAMES]
+        # In real time the controllers' periods are not the rows': a row that gets no step
+        # result keeps what the controller flies, which may come from another publisher.
+        self._log['setpoints'][row] = published if self.lockstep else \
+            np.where(np.isfinite(self._flown), self._flown, published)
         self.rows = max(self.rows, row + 1)
         return row
 
@@ -263,7 +268,7 @@ class Mission(Node):
         # The set point the controller flew with, also one from another publisher
         # (e.g. auv_mpc_setpoint), not just the one this mission sent.
         if math.isfinite(values['setpoint']):
-            self._log['setpoints'][row, j] = values['setpoint']
+            self._log['setpoints'][row, j] = self._flown[j] = values['setpoint']
         if self.lockstep:  # the command of the instant, exactly
             self._log['commands'][row, j] = result.input
             answered = self._answered[row]
