@@ -231,7 +231,6 @@ def controller_from_params(axis: str, params: Mapping,
                    'rate': 'limits.input_rate_max'}
     _require(params, list(settings_names.values()) + list(limit_names.values()))
     optional = {'error_max': params.get('mpc.error_max', 0.0) or math.inf,  # 0.0: none
-                'move_threshold': params.get('mpc.move_threshold', 0.0),
                 'increment_weights': tuple(
                     (name[len(INCREMENT_WEIGHT):], weight) for name, weight in sorted(
                         params.items()) if name.startswith(INCREMENT_WEIGHT))}

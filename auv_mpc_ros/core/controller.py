@@ -84,10 +84,6 @@ class MpcSettings:
         problem whose solutions jump between vertices (fin chatter).  Given at most
         ``error_max``, the vehicle flies a large step as a set point kept that far
         ahead of it; near the set point nothing changes (offset-free as before).
-    :param move_threshold: an L1 penalty on the move applied now, lambda |Delta u(k)|,
-        stated as the threshold it sets (input unit): the optimal first move is cut
-        by this much and is not made at all while smaller (move suppression; the
-        plan's later moves are re-optimised with it).  0.0: none.
     """
 
     sample_time: float = 0.2
@@ -98,7 +94,6 @@ class MpcSettings:
     input_rate_weight: float = 1.0
     increment_weights: Tuple[Tuple[str, float], ...] = ()
     error_max: float = math.inf
-    move_threshold: float = 0.0
 
     def __post_init__(self):
         if not self.sample_time > 0.0:
@@ -113,8 +108,6 @@ class MpcSettings:
                 f'horizon ({self.prediction_horizon})')
         if not self.error_max > 0.0:
             raise ValueError(f'error_max must be positive, got {self.error_max}')
-        if not (isinstance(self.move_threshold, (int, float)) and self.move_threshold >= 0.0):
-            raise ValueError(f'move_threshold must be >= 0, got {self.move_threshold}')
         if not all(weight >= 0.0 for _, weight in self.increment_weights):
             raise ValueError(f'increment weights must be >= 0, got {self.increment_weights}')
 
@@ -327,20 +320,14 @@ class Controller:
         slack_block = np.zeros((self._G.shape[0], n_slack))
         for slack in range(n_slack):
             slack_block[slack_of_row == slack, slack] = -1.0
+        self._qp_A = np.ascontiguousarray(np.hstack([slack_block, G_xi]))
         penalties = np.array([limit.penalty for limit in self.state_limits])
+        self._qp_H = np.diag(np.concatenate([penalties, np.ones(terms)]))
+        self._qp_f_slack = penalties
         self._qp_linear = U @ self.design.eta_gain
+        self._qp_blower = np.concatenate([np.zeros(n_slack),
+                                          np.full(self._G.shape[0], -_INFINITY)])
         self._n_slack = n_slack
-        self._build_move_penalty(solve_triangular(U, self._first_move, trans='T'), G_xi)
-        # The move penalty's variable t >= |Delta u(k)| follows the slacks when there is one.
-        penalty_columns = np.zeros((self._G.shape[0], self._n_bounds - n_slack))
-        self._qp_A = np.ascontiguousarray(np.vstack(
-            [np.hstack([slack_block, penalty_columns, G_xi])] + self._move_rows))
-        self._qp_H = np.diag(np.concatenate([penalties, self._move_hessian, np.ones(terms)]))
-        self._qp_f_slack = np.concatenate([penalties, self._move_cost])
-        self._qp_blower = np.concatenate([np.zeros(self._n_bounds),
-                                          np.full(self._G.shape[0], -_INFINITY),
-                                          np.zeros(len(self._move_rows))])
-        self._qp_bupper_tail = np.full(len(self._move_rows), _INFINITY)
         # Fallback QP with the hard rows only (input magnitude and rate): always feasible.
         hard = slack_of_row == -1
         self._hard_H = np.eye(terms)
@@ -348,33 +335,6 @@ class Controller:
         self._hard_rows = hard
         self._hard_blower = np.full(int(hard.sum()), -_INFINITY)
         self._omega_factor_inverse = solve_triangular(U, np.eye(terms))
-
-    def _build_move_penalty(self, first_move_xi: np.ndarray, G_xi: np.ndarray) -> None:
-        """
-        Precompute the L1 penalty mu |Delta u(k)| of ``settings.move_threshold``.
-
-        In the whitened variables Delta u(k) = m^T xi, and the penalty cuts the
-        unconstrained first move by tau = mu |m|^2 (soft thresholding: the
-        optimum moves along Omega^-1 L_0, which changes Delta u(k) alone), so
-        mu = tau / |m|^2.  The cut moves every constraint margin by ``_move_margin``
-        per unit of cut.  In the QP a variable t >= |m^T xi| (two rows) carries the
-        cost mu t, with a quadratic weight small enough (1e-3 of mu over the rate
-        limit) to change the threshold by at most 0.1 %, which DAQP needs positive.
-        """
-        tau = self.settings.move_threshold
-        self._n_bounds = self._n_slack + (1 if tau > 0.0 else 0)
-        if not tau > 0.0:
-            self._move_margin = None
-            self._move_rows, self._move_hessian, self._move_cost = [], np.zeros(0), np.zeros(0)
-            return
-        spread = float(first_move_xi @ first_move_xi)
-        self._move_margin = G_xi @ first_move_xi / spread
-        mu = tau / spread
-        self._move_cost = np.array([mu])
-        self._move_hessian = np.array([1e-3 * mu / self.limits.rate])
-        left = np.zeros(self._n_slack)
-        self._move_rows = [np.concatenate([left, [1.0], -first_move_xi])[None, :],
-                           np.concatenate([left, [1.0], first_move_xi])[None, :]]
 
     def reset(self, previous_input: Optional[float] = None) -> None:
         """
@@ -447,10 +407,6 @@ class Controller:
         status, active, slack, message = StepStatus.UNCONSTRAINED, 0, 0.0, ''
         margins = moves[1:]
         margins += self._h0
-        if self._move_margin is not None:
-            cut = min(max(delta_u, -self.settings.move_threshold), self.settings.move_threshold)
-            delta_u -= cut
-            margins += cut * self._move_margin
         if margins.min() < -_FEASIBILITY_TOLERANCE:
             h = self._h0 + self._H @ context
             solution = self._solve_qp(context[:n], h)
@@ -502,7 +458,7 @@ class Controller:
     def _solve_qp(self, x: np.ndarray, h: np.ndarray):
         """Solve the full QP; return (eta, active count, max slack) or None on failure."""
         f = np.concatenate([self._qp_f_slack, self._qp_linear @ x])
-        bupper = np.concatenate([np.full(self._n_bounds, _INFINITY), h, self._qp_bupper_tail])
+        bupper = np.concatenate([np.full(self._n_slack, _INFINITY), h])
         solution = solve_qp(self._qp_H, f, self._qp_A, bupper, self._qp_blower, self._sense)
         if solution is None:
             self._sense[:] = 0
@@ -510,7 +466,7 @@ class Controller:
         z, active = solution
         self._sense = active.astype(np.int32)
         slack = z[:self._n_slack]
-        eta = self._omega_factor_inverse @ z[self._n_bounds:]
+        eta = self._omega_factor_inverse @ z[self._n_slack:]
         return eta, int(active.sum()), float(slack.max()) if slack.size else 0.0
 
     def _solve_input_limited_qp(self, x: np.ndarray, h: np.ndarray):

@@ -216,8 +216,6 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                         'limit', 1, 1000),
     'mpc.error_max': _ro(float, 'set-point governor: largest output error the MPC acts on '
                          '(0 = none)', 0.0, 1e9),
-    'mpc.move_threshold': _ro(float, 'L1 move penalty, as the first move it cuts (input unit; '
-                              '0 = none)', 0.0, 1e3),
     'mpc.hold.input_rate_weight': _ro(float, 'hold design: input-rate weight R_L flown once '
                                       'the output holds its set point (0 = one design)',
                                       0.0, 1e12),
