@@ -26,6 +26,9 @@ that swing back more than 1 % of the fin range), QP fallbacks (depth), heading
 excursion while holding (deg), speed overshoot (%).  The last variant is remus100 with
 the campaigns' sensor noise (seed 0).  A dive is flown for 1.25x its
 bound if the scenario is shorter (the other REMUS-100 descends at 0.21 m/s).
+A second table flies remus100 with that noise for the seeds 1-5: fin and thrust
+reversals, travel (total variation, rad) and the stern plane's rms while holding
+(deg, the last 50 s of the run), settling and max |pitch|.
 Run: python3 bench/bench_quality.py
 """
 
@@ -34,7 +37,7 @@ import math
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.dive_bound import steepest_descent
 from auv_mpc_ros.core.metrics import manoeuvre_reversals, params_limits, REVERSAL_DEAD_BAND, \
-    reversals, trajectory_metrics
+    reversals, total_variation, trajectory_metrics
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.scenarios import load_scenario
 from auv_mpc_ros.core.simulation import run_scenario
@@ -55,6 +58,9 @@ VARIANTS = {
     'remus100 noise': NOISE,
 }
 SCENARIOS = ('paper-depth', 'survey')
+NOISE_SEEDS = (1, 2, 3, 4, 5)
+#: s at the end of a run over which the stern plane's rms while holding is taken.
+HOLD_WINDOW = 50.0
 
 
 def _heading_excursion(trajectory):
@@ -110,15 +116,49 @@ def row(scenario, plant_params):
     ]
 
 
-def main():
-    """Print the quality table."""
-    header = ['scenario', 'variant', 'settle s', 'bound s', 'over m', 'max|pitch|',
-              'rev dive/lvl', 'rev sp', 'rev rud', 'fallback', 'hdg exc', 'speed os%']
-    rows = [header] + [[scenario, name] + row(scenario, plant)
-                       for scenario in SCENARIOS for name, plant in VARIANTS.items()]
-    widths = [max(len(r[i]) if i < len(r) else 0 for r in rows) for i in range(len(header))]
+def noise_row(scenario, seed):
+    """Fly one scenario on remus100 with the sensor noise of ``seed``; return the cells."""
+    params = load_params()
+    params['plant_simulator'].update(NOISE)
+    bound, duration = settling_bound(scenario, params)
+    trajectory = run_scenario(scenario, params=params, seed=seed, duration=max(
+        duration, 0.2 * math.ceil(1.25 * bound / 0.2)))
+    depth = trajectory_metrics(trajectory, params_limits(params))['depth']
+    fin_band = REVERSAL_DEAD_BAND * 2.0 * params['depth_controller']['limits.input_max']
+    speed = params['speed_controller']
+    thrust_band = REVERSAL_DEAD_BAND * (speed['limits.input_max'] - speed['limits.input_min'])
+    stern_plane, rudder = trajectory.command('depth'), trajectory.command('steering')
+    holding = trajectory.time >= trajectory.time[-1] - HOLD_WINDOW
+    return [
+        str(seed), '-' if depth.settling_time is None else f'{depth.settling_time:.1f}',
+        f'{math.degrees(np.abs(trajectory.field("pitch")).max()):.2f}',
+        '{}/{}'.format(*manoeuvre_reversals(
+            trajectory.time, stern_plane, trajectory.setpoint('depth'),
+            trajectory.output('depth'), fin_band)),
+        str(reversals(stern_plane, fin_band)), str(reversals(rudder, fin_band)),
+        str(reversals(trajectory.command('speed'), thrust_band)),
+        f'{total_variation(stern_plane):.2f}', f'{total_variation(rudder):.2f}',
+        f'{math.degrees(np.std(stern_plane[holding])):.3f}',
+    ]
+
+
+def _print_table(rows):
+    widths = [max(len(r[i]) if i < len(r) else 0 for r in rows) for i in range(len(rows[0]))]
     for r in rows:
         print('  '.join(cell.rjust(w) for cell, w in zip(r, widths)))
+
+
+def main():
+    """Print the quality table and the sensor-noise table."""
+    header = ['scenario', 'variant', 'settle s', 'bound s', 'over m', 'max|pitch|',
+              'rev dive/lvl', 'rev sp', 'rev rud', 'fallback', 'hdg exc', 'speed os%']
+    _print_table([header] + [[scenario, name] + row(scenario, plant)
+                             for scenario in SCENARIOS for name, plant in VARIANTS.items()])
+    print()
+    header = ['scenario', 'seed', 'settle s', 'max|pitch|', 'rev dive/lvl', 'rev sp',
+              'rev rud', 'rev thrust', 'travel sp', 'travel rud', 'sp rms hold']
+    _print_table([header] + [[scenario] + noise_row(scenario, seed)
+                             for scenario in SCENARIOS for seed in NOISE_SEEDS])
 
 
 if __name__ == '__main__':
