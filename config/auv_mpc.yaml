@@ -164,6 +164,9 @@
       hold:                      # the heading-hold design, as depth's
         input_rate_weight: 100.0   # R_L while holding (0.0: one design throughout)
         band: 0.02                 # rad (1.1 deg)
+        command_time_constant: 1.0  # s: holding within the band, the MPC drives a command
+                                 # filter with this lag, modelled as its actuator (0.0:
+                                 # none; see docs/control.md)
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0
@@ -238,6 +241,8 @@
                                  # less (0.0: one design throughout); 5e4 halves the
                                  # reversals but lets the depth wander 0.1 m rms
         band: 0.2                  # m
+        command_time_constant: 0.0  # s, as steering's: none (1.0 halves the stern plane's
+                                 # reversals under noise but adds 1-5 noise-free ones)
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0

@@ -12,15 +12,15 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Issue 8, fin activity under sensor noise: the hold designs."""
+"""Issue 8, fin activity under sensor noise: the hold designs and the command filter."""
 
 import math
 
-from auv_mpc_ros.core.autopilot import build_axis_controller, HOLD_BAND, HOLD_WEIGHT, \
-    match_plant, node_name
-from auv_mpc_ros.core.axis_controller import HOLD_DWELL_PERIODS
+from auv_mpc_ros.core.autopilot import build_axis_controller, HOLD_BAND, HOLD_FILTER, \
+    HOLD_WEIGHT, match_plant, node_name
+from auv_mpc_ros.core.axis_controller import CommandFilter, HOLD_DWELL_PERIODS
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.metrics import reversals
+from auv_mpc_ros.core.metrics import reversals, total_variation
 from auv_mpc_ros.core.simulation import run_scenario
 from auv_mpc_ros.core.vehicle import VehicleState
 import numpy as np
@@ -91,3 +91,61 @@ def test_the_paper_plant_is_flown_with_one_design():
     assert all(paper[node_name(axis)].get(HOLD_WEIGHT, 0.0) == 0.0
                for axis in ('speed', 'steering', 'depth'))
     assert math.isfinite(paper[node_name('depth')]['mpc.input_rate_weight'])
+
+
+def test_the_filtered_heading_hold_rolls_the_gyro_noise_off_the_rudder():
+    # Before (the hold design without its command filter): 67 rudder reversals and
+    # 0.90 rad of travel in the 40 s after the turn.
+    params = load_params()
+    params['plant_simulator'].update(NOISE)
+    trajectory = run_scenario('paper-heading-step', params=params)
+    late = trajectory.time >= 20.0
+    rudder = trajectory.command('steering')[late]
+    assert reversals(rudder, FIN_DEAD_BAND) <= 30
+    assert total_variation(rudder) < 0.5
+    error = trajectory.output('steering') - trajectory.setpoint('steering')
+    assert np.abs(error[late]).max() < math.radians(1.0)
+
+
+def test_the_command_filter_is_the_sampled_first_order_lag():
+    lag, period = 1.0, 0.2
+    command_filter = CommandFilter(lag, period)
+    command_filter.start(0.0)
+    published = command_filter.step(1.0)
+    decay = math.exp(-period / lag)
+    # The mean of 1 - exp(-t / T) over the period, and its value at the period's end.
+    assert published == pytest.approx(1.0 - lag / period * (1.0 - decay), rel=1e-12)
+    assert command_filter.state == pytest.approx(1.0 - decay, rel=1e-12)
+    with pytest.raises(ValueError, match='positive time constant'):
+        CommandFilter(0.0, period)
+
+
+def _steering_axis():
+    params = match_plant(load_params(), 'remus100')[node_name('steering')]
+    return build_axis_controller('steering', params), params
+
+
+def test_the_filtered_design_holds_within_the_band_and_hands_over_bumplessly():
+    axis, params = _steering_axis()
+    assert params[HOLD_FILTER] > 0.0
+    straight = VehicleState(u=1.54, yaw=0.0, rudder=0.0)
+    commands = [axis.step(straight, 0.0).input for _ in range(HOLD_DWELL_PERIODS + 1)]
+    assert axis.holding
+    assert axis.controller.model.state_names == ('v', 'r', 'psi', 'rudder')
+    filtered = axis.controller
+    assert filtered.settings.input_rate_weight == params[HOLD_WEIGHT]
+    assert commands[-1] == pytest.approx(commands[-2], abs=1e-9)  # entered at rest
+    # A new heading: the acquiring design continues from the command last published.
+    published = axis.step(straight, 0.0).input
+    axis.step(straight, 3.0 * params[HOLD_BAND])
+    assert not axis.holding and axis.controller is not filtered
+    assert axis.controller.settings.input_rate_weight == params['mpc.input_rate_weight']
+    assert abs(axis.controller.previous_input - published) <= params['limits.input_rate_max']
+
+
+def test_the_filtered_design_is_checked():
+    _, params = _steering_axis()
+    with pytest.raises(ValueError, match=HOLD_FILTER):
+        build_axis_controller('steering', dict(params, **{HOLD_FILTER: -1.0}))
+    with pytest.raises(ValueError, match='actuator_time_constant'):
+        build_axis_controller('steering', dict(params, **{'model.actuator_time_constant': 0.0}))

@@ -304,32 +304,49 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
     return AxisController(axis, controller, setpoint_range, schedule,
                           _estimator_from_params(axis, params, controller),
                           _current_observer_from_params(axis, params, controller),
-                          _hold_design(axis, params, speeds))
+                          *_hold_designs(axis, params, speeds))
 
 
-def _hold_design(axis: str, params: Mapping, speeds) -> Optional[
-        Tuple[float, Controller, Dict[float, Controller]]]:
+def _hold_designs(axis: str, params: Mapping, speeds) -> Tuple[Optional[
+        Tuple[float, Controller, Dict[float, Controller]]], ...]:
     """
-    Return (band, controller, schedule) of ``mpc.hold.*``, or None without a hold weight.
+    Return the hold design and the filtered one of ``mpc.hold.*`` (each None if none).
 
-    The hold design is the MPC's with ``mpc.hold.input_rate_weight`` as its
-    input-rate weight R_L, flown within ``mpc.hold.band`` of the set point.
+    The hold design, (band, controller, schedule), is the MPC's with
+    ``mpc.hold.input_rate_weight`` as its input-rate weight R_L, flown within
+    ``mpc.hold.band`` of the set point (and in a steady descent).  With
+    ``mpc.hold.command_time_constant`` T > 0 the hold within the band flies the
+    filtered one, (T, controller, schedule): the hold design with a command filter
+    of time constant T as its actuator lag (in place of the servo's, which it
+    needs to have: ``model.actuator_time_constant``).
     """
     weight = params.get(HOLD_WEIGHT, 0.0)
     if not weight or params.get('controller.kind', 'mpc') != 'mpc':
-        return None
+        return None, None
     _require(params, [HOLD_BAND])
     band = params[HOLD_BAND]
     if not (isinstance(band, (int, float)) and band > 0.0 and weight > 0.0):
         raise ValueError(f'{node_name(axis)}: {HOLD_WEIGHT} and {HOLD_BAND} must be positive, '
                          f'got {weight}, {band}')
     held = dict(params, **{'mpc.input_rate_weight': weight})
-    return (float(band), controller_from_params(axis, held),
+    hold = (float(band), controller_from_params(axis, held),
             {float(s): controller_from_params(axis, held, float(s)) for s in speeds})
+    time_constant = params.get(HOLD_FILTER, 0.0)
+    if not time_constant:
+        return hold, None
+    if not (isinstance(time_constant, (int, float)) and time_constant > 0.0
+            and params.get('model.actuator_time_constant', 0.0) > 0.0):
+        raise ValueError(f'{node_name(axis)}: {HOLD_FILTER} must be >= 0 and needs a '
+                         f'model.actuator_time_constant > 0, got {time_constant}')
+    filtered = dict(held, **{'model.actuator_time_constant': time_constant})
+    return hold, (float(time_constant), controller_from_params(axis, filtered),
+                  {float(s): controller_from_params(axis, filtered, float(s)) for s in speeds})
 
 
 #: Params of the hold design: its input-rate weight R_L (0.0: none) and its error band.
 HOLD_WEIGHT, HOLD_BAND = 'mpc.hold.input_rate_weight', 'mpc.hold.band'
+#: Param of the filtered hold design: its command filter's time constant (s; 0.0: none).
+HOLD_FILTER = 'mpc.hold.command_time_constant'
 
 
 #: Per axis: the velocity state measured over ground, and the states its current moves.

@@ -43,6 +43,40 @@ VEHICLE_FIELDS = {'u': 'u', 'v': 'v', 'r': 'r', 'psi': 'yaw', 'w': 'w', 'q': 'q'
                   'theta': 'pitch', 'thrust': 'thrust', 'rudder': 'rudder',
                   'stern_plane': 'stern_plane'}
 
+
+class CommandFilter:
+    """
+    First-order low-pass between the MPC and the actuator, inside the controller.
+
+    The MPC's input v (held over a period Ts) drives f' = (v - f) / T; the filtered
+    design's model carries this lag as its actuator state, so the MPC knows it.
+    The command published for the coming period is the mean of f over it (the
+    servo, ten times faster, follows it).
+    """
+
+    def __init__(self, time_constant: float, sample_time: float):
+        """Make the filter: ``time_constant`` T (s), control period ``sample_time`` (s)."""
+        if not (time_constant > 0.0 and sample_time > 0.0):
+            raise ValueError(f'command filter needs a positive time constant, got '
+                             f'{time_constant}')
+        self.time_constant = time_constant
+        self._decay = math.exp(-sample_time / time_constant)
+        self._mean_weight = time_constant / sample_time * (1.0 - self._decay)
+        self.state: Optional[float] = None  # f at this instant (input unit)
+        self.published: Optional[float] = None  # the command held over the last period
+
+    def start(self, command: float) -> None:
+        """Start at rest at ``command`` (input unit): a bumpless hand-over."""
+        self.state = self.published = command
+
+    def step(self, filter_input: float) -> float:
+        """Advance one period with ``filter_input`` v; return the command to publish."""
+        f = self.state
+        self.published = filter_input + (f - filter_input) * self._mean_weight
+        self.state = self._decay * f + (1.0 - self._decay) * filter_input
+        return self.published
+
+
 #: Control periods (10 s) of steady flight before the hold design takes over: the
 #: arrival's transient is over (entered at once, the slower design let it overshoot).
 HOLD_DWELL_PERIODS = 50
@@ -64,7 +98,10 @@ class AxisController:
     the fin less, in steady flight: once the measured output error has stayed for
     :data:`HOLD_DWELL_PERIODS` within the hold band (out again beyond twice the
     band) or beyond the set-point governor's clip (a steady descent towards a far
-    set point; out again at the clip, where the level-off begins).
+    set point; out again at the clip, where the level-off begins).  With a filtered
+    hold design, holding within the band (not in a descent) flies that design
+    through a :class:`CommandFilter`: the sensor noise's sample-to-sample part is
+    what makes the fin reverse, and the filter, modelled in that design, rolls it off.
     """
 
     def __init__(self, axis: str, controller: Controller,
@@ -72,7 +109,9 @@ class AxisController:
                  schedule: Mapping[float, Controller] = None,
                  estimator: Optional[DisturbanceKalmanFilter] = None,
                  current_observer: Optional[CurrentObserver] = None,
-                 hold: Optional[Tuple[float, Controller, Mapping[float, Controller]]] = None):
+                 hold: Optional[Tuple[float, Controller, Mapping[float, Controller]]] = None,
+                 filtered_hold: Optional[Tuple[float, Controller,
+                                               Mapping[float, Controller]]] = None):
         """
         Wrap ``controller`` for ``axis``.
 
@@ -86,6 +125,10 @@ class AxisController:
         :param hold: optional (band, controller, schedule) of the hold design: the
             output error band (output unit) and the controllers, as ``controller``
             and ``schedule``, flown while holding.
+        :param filtered_hold: optional (time constant T (s), controller, schedule) of
+            the filtered hold design, flown through a :class:`CommandFilter` while
+            holding within the band; its model has the filter as its actuator lag
+            (the same states as ``controller``'s, whose last is the actuator).
         """
         self.axis = axis
         self.command_field = COMMAND_FIELDS[axis]
@@ -105,6 +148,16 @@ class AxisController:
             self._hold_band = band
             self._designs[True] = (hold_controller,
                                    [hold_schedule[speed] for speed in speeds])
+        self._filter = None
+        if filtered_hold is not None:
+            time_constant, filtered_controller, filtered_schedule = filtered_hold
+            if hold is None or sorted(filtered_schedule) != speeds or \
+                    filtered_controller.model.state_names != controller.model.state_names:
+                raise ValueError('a filtered hold design needs a hold design, the speeds '
+                                 f'{speeds} and the states {controller.model.state_names}')
+            self._filter = CommandFilter(time_constant, controller.settings.sample_time)
+            self._filtered_designs = (filtered_controller,
+                                      [filtered_schedule[speed] for speed in speeds])
         self.holding = False
         self._inside = 0  # control periods the output error has been within the band
         self._regime = 0
@@ -166,29 +219,71 @@ class AxisController:
             self._inside = (self._inside + 1 if regime == self._regime else 1) if regime else 0
             self._regime = regime
             holding = self.holding = self._inside > HOLD_DWELL_PERIODS
-        unscheduled, scheduled = self._designs[holding]
+        command_filter = self._filter
+        filtered = command_filter is not None and holding and self._regime == 1
+        unscheduled, scheduled = self._filtered_designs if filtered else self._designs[holding]
         nearest = self.controller
         if not scheduled:
             nearest = unscheduled
         elif math.isfinite(surge):
             nearest = scheduled[bisect(self._switch_speeds, abs(surge))]
         else:
-            other = self._designs.get(not holding)
-            if other is not None and nearest in other[1]:  # the other design's twin
-                nearest = scheduled[other[1].index(nearest)]
+            for _, other in self._all_designs():
+                if other is not scheduled and nearest in other:  # another design's twin
+                    nearest = scheduled[other.index(nearest)]
         if nearest is not self.controller:
-            nearest.take_memory(self.controller)
+            if command_filter is None:  # (a classical law has no hold designs)
+                nearest.take_memory(self.controller)
+            else:
+                nearest.take_memory(self.controller, self._hand_over_filter(filtered))
             self.controller = nearest
         estimator = self.estimator
+        if not filtered:
+            if estimator is None or not all(map(math.isfinite, model_state)):
+                return self.controller.step(model_state, setpoint, applied_input=applied)
+            estimate = estimator.update(model_state, self.controller.previous_input)
+            return self.controller.step(estimate, setpoint, applied_input=applied)
+        # The filtered design's actuator state is the filter's; the state filter keeps
+        # estimating the vehicle from the command the servo was given.
         if estimator is None or not all(map(math.isfinite, model_state)):
-            return self.controller.step(model_state, setpoint, applied_input=applied)
-        estimate = estimator.update(model_state, self.controller.previous_input)
-        return self.controller.step(estimate, setpoint, applied_input=applied)
+            estimate = np.array(model_state, dtype=float)
+        else:
+            estimate = np.array(estimator.update(model_state, command_filter.published))
+        estimate[-1] = command_filter.state
+        r = self.controller.step(estimate, setpoint, applied_input=command_filter.state)
+        return StepResult(command_filter.step(r.input), r.status, r.active_constraints,
+                          r.solve_time, r.slack, r.message, r.unreachable)
+
+    def _all_designs(self):
+        """Yield (unscheduled, scheduled) of every design the axis has."""
+        yield from self._designs.values()
+        if self._filter is not None:
+            yield self._filtered_designs
+
+    def _hand_over_filter(self, filtered: bool) -> Optional[float]:
+        """
+        Return the previous input the next design starts from, None: the last one.
+
+        Into the filtered design: the filter starts at rest at the command in force
+        (v = f, bumpless).  Out of it: the next design continues from the command
+        the servo was given.
+        """
+        command_filter = self._filter
+        unscheduled, scheduled = self._filtered_designs
+        inside = self.controller is unscheduled or self.controller in scheduled
+        if filtered and not inside:
+            command_filter.start(self.controller.previous_input)
+            return command_filter.state
+        if not filtered and inside:
+            return command_filter.published
+        return None
 
     def reset(self, previous_input: Optional[float] = None) -> None:
         """Forget the memory; the next step starts bumpless from the actuator position."""
         self.controller.reset(previous_input)
         self.holding, self._inside, self._regime = False, 0, 0
+        if self._filter is not None:  # forgotten too: the next design starts from reset's input
+            self._filter.state = self._filter.published = None
         if self.estimator is not None:
             self.estimator.reset()
         if self.current_observer is not None:

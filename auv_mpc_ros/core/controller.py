@@ -350,10 +350,16 @@ class Controller:
         self._sense = np.zeros(self._qp_blower.size, dtype=np.int32)
         self._saturated_errors = []
 
-    def take_memory(self, other: 'Controller') -> None:
-        """Continue from ``other``'s memory (previous state and input): a bumpless hand-over."""
+    def take_memory(self, other: 'Controller', previous_input: Optional[float] = None) -> None:
+        """
+        Continue from ``other``'s memory (previous state and input): a bumpless hand-over.
+
+        :param previous_input: the input to continue from instead of ``other``'s
+            (input unit), e.g. the command a command filter hands back.
+        """
         self._previous_state = other._previous_state
-        self._previous_input = other._previous_input
+        self._previous_input = other._previous_input if previous_input is None \
+            else previous_input
         self._saturated_errors = list(other._saturated_errors)
         self._sense[:] = 0
 

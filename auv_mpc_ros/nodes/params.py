@@ -221,6 +221,9 @@ _OPTIONAL_SPECS: Dict[str, ParamSpec] = {
                                       0.0, 1e12),
     'mpc.hold.band': _ro(float, 'hold design: output error band of the hold (output unit)',
                          0.0, 1e9),
+    'mpc.hold.command_time_constant': _ro(float, 'hold design: time constant of the modelled '
+                                          'command filter within the band (s; 0 = none)',
+                                          0.0, 1e3),
     'model.drag_coefficient': _ro(float, 'speed: quadratic surge drag C (N/(m/s)^2); the '
                                   'model damping is then 2 C u at each scheduled speed',
                                   0.0, 1e4),
