@@ -39,7 +39,7 @@ from typing import Dict
 from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.identification import identify, STRUCTURES
+from auv_mpc_ros.core.identification import identify
 from auv_mpc_ros.core.identification_experiment import run_experiment
 from auv_mpc_ros.core.identified_models import params_document
 from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
@@ -91,11 +91,12 @@ def recovery(noise: str) -> None:
 
 
 def _entries(axis: str, model, reference) -> Dict[str, tuple]:
-    structure = STRUCTURES[axis]
-    entries = {f'A[{i + 1},{j + 1}]': (model.A[i, j], reference.A[i, j])
-               for i, j in structure.free_A if abs(reference.A[i, j]) > 1e-9}
-    entries.update({f'B[{i + 1}]': (model.B[i, 0], reference.B[i, 0])
-                    for i in structure.free_B})
+    """Every nonzero entry of the linearisation's A and B, with the identified value."""
+    del axis
+    entries = {f'A[{i + 1},{j + 1}]': (model.A[i, j], value)
+               for (i, j), value in np.ndenumerate(reference.A) if abs(value) > 1e-9}
+    entries.update({f'B[{i + 1}]': (model.B[i, 0], value)
+                    for (i, _), value in np.ndenumerate(reference.B) if abs(value) > 1e-9})
     return entries
 
 

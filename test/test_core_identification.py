@@ -141,7 +141,7 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
     steady = write_csv(run_scenario('paper-heading-step'), tmp_path / 'trajectory.csv')
     assert identify_cli.main(['--csv', str(steady), '--axes', 'steering', '--out',
                               str(out)]) == 1
-    assert 'does not predict the held-out data' in capsys.readouterr().err
+    assert 'no excitation in the held-out steering data' in capsys.readouterr().err
     assert not out.exists()
     assert identify_cli.main(['--csv', str(tmp_path / 'missing.csv'), '--out', str(out)]) == 1
     error = capsys.readouterr().err

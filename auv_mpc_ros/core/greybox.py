@@ -60,6 +60,9 @@ class Structure:
     :param measured_input: True: driven by the measured actuator position (the
         servo is fitted apart); False: by the command through a fitted lag.
     :param coupling: VehicleState fields of other axes, measured inputs of the rows.
+    :param nuisance: VehicleState fields of states simulated after the model's (indices
+        from ``len(states)`` on) and fitted with it, but left out of the model: the roll
+        mode of the steering axis, which the decoupled model neglects.
     """
 
     states: Tuple[str, ...]
@@ -74,11 +77,22 @@ class Structure:
     dynamic_rows: Tuple[int, ...]
     measured_input: bool = True
     coupling: Tuple[str, ...] = ()
+    nuisance: Tuple[str, ...] = ()
+
+    @property
+    def size(self) -> int:
+        """Return the number of states of the identified model."""
+        return len(self.states)
 
     @property
     def n(self) -> int:
-        """Return the number of model states (without the actuator)."""
-        return len(self.states)
+        """Return the number of fitted states (model and nuisance, without the actuator)."""
+        return len(self.states) + len(self.nuisance)
+
+    @property
+    def simulated_names(self) -> Tuple[str, ...]:
+        """Return the names of the simulated states (model, nuisance, lagged thrust)."""
+        return self.states + self.nuisance + (() if self.measured_input else (self.actuator,))
 
     @property
     def simulated(self) -> int:
@@ -89,6 +103,12 @@ class Structure:
     def model_parameters(self) -> int:
         """Return how many leading parameters are entries of A and B."""
         return len(self.free_A) + len(self.free_B)
+
+    def in_model(self, name: str) -> bool:
+        """Return whether parameter ``name`` is an entry of the identified model's A or B."""
+        indices = [int(k) - 1 for k in name[2:-1].split(',')] if name[:2] in ('A[', 'B[') \
+            else [self.size]
+        return max(indices) < self.size
 
     def parameter_names(self) -> List[str]:
         """Return the names of the fitted parameters, in vector order."""
@@ -134,7 +154,10 @@ def fit_actuator(position: np.ndarray, commands: np.ndarray,
                              sample_time)[:, -1] - position[1:]
 
     # In logarithms: a servo much faster than the sample leaves almost no gradient in tau.
-    guess = np.log([min(max(thrust_lag(position, commands, sample_time), 2e-3), 4.0), 1.0])
+    # The rate from the fastest move seen: a slew limit that never binds has no gradient.
+    fastest = float(np.abs(np.diff(position)).max(initial=0.0)) / sample_time
+    guess = np.log([min(max(thrust_lag(position, commands, sample_time), 2e-3), 4.0),
+                    min(max(1.5 * fastest, 2e-3), 50.0)])
     result = least_squares(residuals, guess, bounds=(np.log([1e-3, 1e-3]), np.log([5.0, 100.0])))
     tau, rate = np.exp(result.x)
     return float(tau), float(rate)

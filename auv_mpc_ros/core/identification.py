@@ -46,10 +46,14 @@ class IdentificationError(ValueError):
 STRUCTURES: Dict[str, Structure] = {
     'speed': Structure(('u',), ('u',), ('m/s',), 'thrust', 'N', 'u',
                        ((0, 0),), (0,), (), (0,), measured_input=False),
+    # Roll [p, phi] is simulated with the steering states: remus100 heels in a turn and the
+    # heel enters the sway and yaw rows (the decoupled model drops it); fitted, then left out.
     'steering': Structure(('v', 'r', 'psi'), ('v', 'r', 'yaw'), ('m/s', 'rad/s', 'rad'),
-                          'rudder', 'rad', 'psi', ((0, 0), (0, 1), (1, 0), (1, 1)), (0, 1),
-                          ((2, 1, 1.0, False),), (0, 1),
-                          coupling=('p', 'roll', 'v|v|', 'r|r|')),
+                          'rudder', 'rad', 'psi',
+                          ((0, 0), (0, 1), (0, 4), (1, 0), (1, 1), (1, 4),
+                           (3, 0), (3, 1), (3, 3), (3, 4)), (0, 1, 3),
+                          ((2, 1, 1.0, False), (4, 3, 1.0, False)), (0, 1, 3),
+                          coupling=('v|v|', 'r|r|'), nuisance=('p', 'roll')),
     'depth': Structure(('w', 'q', 'z', 'theta'), ('w', 'q', 'down', 'pitch'),
                        ('m/s', 'rad/s', 'm', 'rad'), 'stern_plane', 'rad', 'z',
                        ((0, 0), (0, 1), (0, 3), (1, 0), (1, 1), (1, 3)), (0, 1),
@@ -57,8 +61,10 @@ STRUCTURES: Dict[str, Structure] = {
                        coupling=('u', 'w|w|', 'q|q|')),
 }
 AXES = tuple(STRUCTURES)
-#: Samples of the Savitzky-Golay smoothing of the states in the quadratic couplings.
+#: Samples of the Savitzky-Golay smoothing of the states in the first pass's quadratic terms.
 _SMOOTHING = 11
+#: Least command spread of the held-out part, as a fraction of that of the fitted part.
+_HELD_OUT_EXCITATION = 0.2
 
 
 @dataclass(frozen=True)
@@ -91,7 +97,7 @@ class Segment:
     def model_data(self) -> np.ndarray:
         """Return the measured [model states, actuator position, couplings] columns."""
         structure = STRUCTURES[self.axis]
-        names = structure.fields + (structure.actuator,)
+        names = structure.fields + structure.nuisance + (structure.actuator,)
         columns = [self.states[:, STATE_FIELDS.index(name)] for name in names]
         for name in structure.coupling:
             values = self.states[:, STATE_FIELDS.index(name.split('|')[0])]
@@ -112,6 +118,9 @@ class FitSettings:
     """
     How to fit: window length (samples), held-out fraction and the warning threshold.
 
+    :param passes: fits in sequence; each after the first takes the quadratic damping
+        terms from the previous model's simulated states (noise-free, unlike the measured
+        ones) and weights each state by the previous fit's residual.
     :param warn_relative_ci: warn when a model entry's 95 % half-width exceeds this
         fraction of its value (the data did not excite what it multiplies).
     """
@@ -120,6 +129,7 @@ class FitSettings:
     holdout: float = 0.3
     min_windows: int = 4
     warn_relative_ci: float = 0.25
+    passes: int = 3
 
 
 @dataclass(frozen=True)
@@ -170,6 +180,33 @@ def _predict_all(structure: Structure, theta: np.ndarray, speed: float, sample_t
     return [predict(phi, gains, w.measured, w.inputs, scale) for w in windows]
 
 
+def _simulated_couplings(structure: Structure, theta: np.ndarray, speed: float,
+                         sample_time: float, data: np.ndarray, inputs: np.ndarray, window: int,
+                         scale: np.ndarray) -> np.ndarray:
+    """
+    Return ``data`` with each quadratic coupling (``r|r|``) of the model's simulated state.
+
+    The simulation is that of the fit: windows from their best initial states
+    (the last one ends with the record).
+    """
+    windows = _Windows.cut(structure, data, inputs, window)
+    predicted = _predict_all(structure, theta, speed, sample_time, [windows], scale)[0]
+    simulated = data[:, :structure.simulated].copy()
+    covered = windows.count * window
+    simulated[:covered] = predicted[:, :-1].reshape(-1, structure.simulated)
+    tail = _Windows.cut(structure, data[-window - 1:], inputs[-window:], window)
+    simulated[-window - 1:] = _predict_all(structure, theta, speed, sample_time, [tail],
+                                           scale)[0][0]
+    data = data.copy()
+    names = structure.fields + structure.nuisance
+    for c, name in enumerate(structure.coupling):
+        base = name.split('|')[0]
+        if name.endswith('|') and base in names:
+            values = simulated[:, names.index(base)]
+            data[:, structure.n + 1 + c] = values * np.abs(values)
+    return data
+
+
 def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings()) -> AxisFit:
     """
     Fit the structure of the segments' axis (one operating speed) to their data.
@@ -193,6 +230,13 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings())
                 f'({data.shape[0] * sample_time:g} s); need at least '
                 f'{math.ceil(need / (1.0 - settings.holdout)) + window} samples '
                 f'({settings.min_windows} windows of {window} to fit, one held out)')
+        held, fitted = np.ptp(segment.commands[split:]), np.ptp(segment.commands[:split])
+        if not held > _HELD_OUT_EXCITATION * fitted:
+            raise IdentificationError(
+                f'no excitation in the held-out {axis} data: the {structure.actuator} command '
+                f'moves {held:.2g} in the last {settings.holdout:.0%} of the record, '
+                f'{fitted:.2g} before; excite the whole record (auv_mpc_identify without --csv '
+                'flies an experiment)')
         records.append((data, segment.commands, split))
     fit_data = np.vstack([data[:split + 1] for data, _, split in records])
     fit_commands = np.concatenate([commands[:split + 1] for _, commands, split in records])
@@ -204,12 +248,6 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings())
     else:
         servo = None
         tau = min(max(thrust_lag(fit_data[:, n], fit_commands, sample_time), 2e-3), 10.0)
-    fit_windows, held_windows = [], []
-    for data, commands, split in records:
-        inputs = reconstruct_inputs(structure, data, commands, servo, sample_time)
-        fit_windows.append(_Windows.cut(structure, data[:split + 1], inputs[:split], window))
-        held_windows.append(_Windows.cut(structure, data[split:], inputs[split:], window))
-    scale = np.maximum(fit_data[:, :structure.simulated].std(axis=0), 1e-9)
     guess = initial_guess(structure, fit_data, sample_time, tau)
     # A measured fin position drives the fin models: the servo lag is fitted apart.
     free = guess[:-1] if structure.measured_input else guess
@@ -217,33 +255,54 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings())
     def full(vector: np.ndarray) -> np.ndarray:
         return np.append(vector, tau) if structure.measured_input else vector
 
-    def residuals(vector: np.ndarray) -> np.ndarray:
-        predicted = _predict_all(structure, full(vector), speed, sample_time, fit_windows, scale)
-        return np.concatenate([((p - w.measured) / scale).ravel()
-                               for p, w in zip(predicted, fit_windows)])
-
     lower = np.full(free.size, -np.inf)
     upper = np.full(free.size, np.inf)
     if not structure.measured_input:
         lower[-1], upper[-1] = 1e-3, 20.0
-    with np.errstate(over='ignore', invalid='ignore'):
-        result = least_squares(residuals, free, bounds=(lower, upper), x_scale='jac')
-    if not (result.status > 0 and np.all(np.isfinite(result.x))):
-        raise IdentificationError(f'{axis} fit did not converge: {result.message}')
-    theta = full(result.x)
+    scale = np.maximum(fit_data[:, :structure.simulated].std(axis=0), 1e-9)
+    theta = None
+    for _ in range(settings.passes):
+        fit_windows, held_windows = [], []
+        for data, commands, split in records:
+            if theta is not None:
+                data = _simulated_couplings(structure, theta, speed, sample_time, data,
+                                            reconstruct_inputs(structure, data, commands, servo,
+                                                               sample_time), window, scale)
+            inputs = reconstruct_inputs(structure, data, commands, servo, sample_time)
+            fit_windows.append(_Windows.cut(structure, data[:split + 1], inputs[:split],
+                                            window))
+            held_windows.append(_Windows.cut(structure, data[split:], inputs[split:], window))
+
+        def residuals(vector: np.ndarray) -> np.ndarray:
+            predicted = _predict_all(structure, full(vector), speed, sample_time, fit_windows,
+                                     scale)
+            return np.concatenate([((p - w.measured) / scale).ravel()
+                                   for p, w in zip(predicted, fit_windows)])
+
+        with np.errstate(over='ignore', invalid='ignore'):
+            result = least_squares(residuals, free, bounds=(lower, upper), x_scale='jac')
+        if not (result.status > 0 and np.all(np.isfinite(result.x))):
+            raise IdentificationError(f'{axis} fit did not converge: {result.message}')
+        free = result.x
+        theta = full(free)
+        # Maximum likelihood for independent sensor noise of unknown levels: weight each
+        # state by its residual, not by its spread (a noisy w no longer outweighs theta).
+        rms = np.sqrt(np.mean(residuals(free).reshape(-1, structure.simulated) ** 2, axis=0))
+        scale = np.maximum(scale * rms, 1e-12)
     names = structure.parameter_names()
     intervals = _intervals(result, names[:free.size])
     intervals.setdefault('tau', math.nan)
-    model_names = names[:structure.model_parameters]
     warnings = tuple(
         f'{axis}: {name} = {theta[k]:.4g} +/- {intervals[name]:.2g} (95 %) is poorly '
         'determined: the data hardly excite what it multiplies'
-        for k, name in enumerate(model_names)
-        if intervals[name] > settings.warn_relative_ci * abs(theta[k]))
+        for k, name in enumerate(names[:structure.model_parameters])
+        if structure.in_model(name)
+        and intervals[name] > settings.warn_relative_ci * abs(theta[k]))
     A, B, _, _, tau = structure.matrices(theta, speed)
+    size = structure.size
     model = LinearModel(
-        A=A, B=B.reshape(-1, 1), C=[[1.0 if s == structure.output else 0.0
-                                     for s in structure.states]],
+        A=A[:size, :size], B=B[:size].reshape(-1, 1),
+        C=[[1.0 if s == structure.output else 0.0 for s in structure.states]],
         state_names=structure.states, input_name=structure.actuator,
         output_name=structure.output, state_units=structure.units,
         input_unit=structure.input_unit,
@@ -264,7 +323,7 @@ def _check_excitation(axis: str, structure: Structure, data: np.ndarray,
     for k in structure.dynamic_rows:
         if float(np.ptp(data[:, k])) <= 1e-12:
             raise IdentificationError(
-                f'no excitation: {structure.states[k]} is constant in the {axis} data')
+                f'no excitation: {structure.simulated_names[k]} is constant in the {axis} data')
 
 
 def _intervals(result, names: Sequence[str]) -> Dict[str, float]:
@@ -291,7 +350,7 @@ def _held_out_fit(structure: Structure, theta: np.ndarray, speed: float, sample_
     measured = np.vstack([w.measured.reshape(-1, width) for w in windows])
     predicted = np.vstack([p.reshape(-1, width) for p in _predict_all(
         structure, theta, speed, sample_time, windows, scale)])
-    names = structure.states + (() if structure.measured_input else (structure.actuator,))
+    names = structure.simulated_names
     fit = {name: nrmse_fit(measured[:, k], predicted[:, k]) for k, name in enumerate(names)}
     time = np.arange(measured.shape[0]) * sample_time
     return fit, {'time': time, 'measured': measured, 'predicted': predicted,

@@ -58,7 +58,7 @@ class Excitation:
     hold: Mapping[str, int] = field(default_factory=lambda: {
         'speed': 15, 'steering': 5, 'depth': 5})
     setpoint_amplitude: Mapping[str, float] = field(default_factory=lambda: {
-        'speed': 0.1, 'steering': 0.26, 'depth': 0.5})
+        'speed': 0.1, 'steering': 0.08, 'depth': 0.15})
     setpoint_hold: Mapping[str, int] = field(default_factory=lambda: {
         'speed': 100, 'steering': 50, 'depth': 75})
     duration: float = 200.0
@@ -168,7 +168,7 @@ def required_columns(axes: Sequence[str] = AXES) -> List[str]:
     columns = []
     for axis in axes:
         structure = STRUCTURES[axis]
-        names = structure.fields + (structure.actuator,) + tuple(
+        names = structure.fields + structure.nuisance + (structure.actuator,) + tuple(
             name.split('|')[0] for name in structure.coupling)
         columns += [f'measured_{name}' for name in names]
         columns.append(f'command_{COMMAND_FIELDS[axis]}')
