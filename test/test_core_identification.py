@@ -20,7 +20,8 @@ import math
 from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.identification import IdentificationError, identify, Segment
+from auv_mpc_ros.core.identification import (
+    IdentificationError, identify, Segment, speed_model_params)
 from auv_mpc_ros.core.identification_experiment import (
     Excitation, run_experiment, segments_from_csv)
 from auv_mpc_ros.core.plants import make_plant
@@ -48,8 +49,19 @@ def fin_fits():
 
 
 def test_speed_fit_recovers_the_surge_model_and_thrust_lag():
-    _, segments = _experiment(('speed',), duration=200.0)
-    fit = identify(segments)['speed'][1.54]
+    plant = make_plant(PARAMS['plant_simulator'])
+    matched = match_plant(PARAMS, 'remus100')
+    thrust = (matched['speed_controller']['limits.input_min'],
+              matched['speed_controller']['limits.input_max'])
+    segments = run_experiment(plant, Autopilot.from_params(matched), [1.0, 1.54], ('speed',),
+                              {'speed': thrust}, Excitation(duration=200.0))
+    fits = identify(segments)['speed']
+    # The speed controller flies the drag, mass and the propeller lag identified.
+    overlay = speed_model_params(fits, 0.1)
+    assert overlay['model.drag_coefficient'] == pytest.approx(1.62, rel=0.03)
+    assert overlay['model.mass'] == pytest.approx(31.41, rel=0.03)
+    assert overlay['model.actuator_time_constant'] == pytest.approx(0.5, rel=0.05)
+    fit = fits[1.54]
     # remus100: u' = -2 X_uu U / (m - X_u') u + (1 - t_p) / (m - X_u') T, thrust lag 0.5 s.
     assert fit.model.A[0, 0] == pytest.approx(-2 * 1.62 * 1.54 / 31.41, rel=0.03)
     assert fit.model.B[0, 0] == pytest.approx(0.9 / 31.41, rel=0.03)

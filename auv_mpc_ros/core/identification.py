@@ -379,18 +379,36 @@ def identify(segments: Sequence[Segment],
     return {axis: dict(sorted(fits[axis].items())) for axis in AXES if axis in fits}
 
 
-def speed_model_params(fit: AxisFit, thrust_deduction: float) -> Mapping[str, float]:
+def speed_model_params(fits: Mapping[float, AxisFit],
+                       thrust_deduction: float) -> Mapping[str, float]:
     """
-    Return the speed controller's ``model.mass`` and ``model.damping`` of a speed fit.
+    Return the speed controller's model (mass, drag, damping, thrust lag) of speed fits.
 
-    ``u' = a u + b T`` gives M = (1 - t_p) / b and R = -a M; t_p is not
-    identifiable apart from M and keeps its params-file value.  The fitted
-    thrust lag is reported only: the speed MPC with a lag state does not yet
-    hold the set point offset-free (a steady error of ~0.06 m/s on the survey).
+    At each speed ``u' = a u + b T`` gives M = (1 - t_p) / b and the damping
+    R = -a M; the drag coefficient C of the drag C u|u| is the least-squares fit of
+    R = 2 C u over the speeds (the speed MPC takes its tangent at each scheduled
+    speed), ``model.damping`` is R at the speed nearest 1.54 m/s and the thrust
+    lag (the propeller's, or its shaft speed's) the mean fitted one.  t_p is not
+    identifiable apart from M and keeps its params-file value.
+
+    :param fits: the speed fits by operating speed (m/s).
+    :raises IdentificationError: a non-positive thrust gain or no drag.
     """
-    a = float(fit.model.A[0, 0])
-    b = float(fit.model.B[0, 0])
-    if not b > 0.0:
-        raise IdentificationError(f'speed fit has a non-positive thrust gain b = {b:.4g}')
-    mass = (1.0 - thrust_deduction) / b
-    return {'model.mass': mass, 'model.damping': max(-a * mass, 0.0)}
+    speeds = np.array(sorted(fits), dtype=float)
+    masses, dampings = [], []
+    for speed in speeds:
+        a = float(fits[speed].model.A[0, 0])
+        b = float(fits[speed].model.B[0, 0])
+        if not b > 0.0:
+            raise IdentificationError(
+                f'speed fit at {speed:g} m/s has a non-positive thrust gain b = {b:.4g}')
+        masses.append((1.0 - thrust_deduction) / b)
+        dampings.append(-a * masses[-1])
+    drag = float(np.dot(dampings, speeds) / (2.0 * np.dot(speeds, speeds)))
+    if not drag > 0.0:
+        raise IdentificationError(f'speed fits give no drag (C = {drag:.4g} N s^2/m^2)')
+    nearest = int(np.argmin(np.abs(speeds - 1.54)))
+    return {'model.mass': float(np.mean(masses)), 'model.drag_coefficient': drag,
+            'model.damping': float(dampings[nearest]),
+            'model.actuator_time_constant': float(np.mean(
+                [fit.actuator_time_constant for fit in fits.values()]))}

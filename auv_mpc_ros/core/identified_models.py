@@ -131,8 +131,7 @@ def identified_params(params_by_node: Mapping[str, Mapping[str, Any]],
             [fit.actuator_time_constant for fit in by_speed.values()]))
     if 'speed' in fits:
         speed = params['speed_controller']
-        nearest = min(fits['speed'].values(), key=lambda fit: abs(fit.speed - 1.54))
-        speed.update(speed_model_params(nearest, speed['model.thrust_deduction']),
+        speed.update(speed_model_params(fits['speed'], speed['model.thrust_deduction']),
                      **{'model.source': 'identified'})
     return params
 
