@@ -44,6 +44,8 @@ from .models import zoh
 
 #: Sub-steps per sample over which the inputs are reconstructed and the states integrated.
 SUBSTEPS = 5
+#: Samples of the Savitzky-Golay smoothing of the equation-error initial guess.
+GUESS_SMOOTHING = 11
 
 
 @dataclass(frozen=True)
@@ -261,7 +263,7 @@ def initial_guess(structure: Structure, data: np.ndarray, sample_time: float,
     """
     n = structure.n
     couplings = len(structure.coupling)
-    length = min(11, data.shape[0] - 1 - (data.shape[0] % 2 == 0))
+    length = min(GUESS_SMOOTHING, data.shape[0] - 1 - (data.shape[0] % 2 == 0))
     rates = savgol_filter(data[:, :n], length, 2, deriv=1, delta=sample_time, axis=0)
     smooth = savgol_filter(data[:, :n + 1 + couplings], length, 2, axis=0)
     regressors = np.column_stack([smooth, np.ones(data.shape[0])])

@@ -180,6 +180,19 @@ def _predict_all(structure: Structure, theta: np.ndarray, speed: float, sample_t
     return [predict(phi, gains, w.measured, w.inputs, scale) for w in windows]
 
 
+def _noise_levels(states: np.ndarray) -> np.ndarray:
+    """
+    Return the first weights of the states: their sensor-noise std as the data show it.
+
+    White noise of std s gives second differences of std sqrt(6) s, which the slow
+    motion hardly adds to at 5 Hz; floored at 1 % of each state's spread (noise-free
+    data).  Weighting by the spread instead lets a state that is mostly noise (w)
+    outweigh those that carry the motion (z, theta) and steer the fit astray.
+    """
+    rough = np.std(np.diff(states, 2, axis=0), axis=0) / math.sqrt(6.0)
+    return np.maximum(rough, np.maximum(1e-2 * states.std(axis=0), 1e-12))
+
+
 def _simulated_couplings(structure: Structure, theta: np.ndarray, speed: float,
                          sample_time: float, data: np.ndarray, inputs: np.ndarray, window: int,
                          scale: np.ndarray) -> np.ndarray:
@@ -259,7 +272,7 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings())
     upper = np.full(free.size, np.inf)
     if not structure.measured_input:
         lower[-1], upper[-1] = 1e-3, 20.0
-    scale = np.maximum(fit_data[:, :structure.simulated].std(axis=0), 1e-9)
+    scale = _noise_levels(fit_data[:, :structure.simulated])
     theta = None
     for _ in range(settings.passes):
         fit_windows, held_windows = [], []

@@ -110,6 +110,50 @@ class Envelope:
         return next((why for bad, why in checks if bad), '')
 
 
+@dataclass(frozen=True)
+class Phase:
+    """
+    One (speed, axis) of the experiment, by control instant.
+
+    ``dither`` is added to the axis' command and ``moves`` to its set point at
+    each instant; the first ``settle`` instants are flown undithered, not recorded.
+    """
+
+    speed: float
+    axis: str
+    dither: np.ndarray
+    moves: np.ndarray
+    settle: int
+
+    @property
+    def instants(self) -> int:
+        """Return the number of control instants of the phase (settle and record)."""
+        return self.dither.size
+
+    def setpoints(self, operating: Setpoints, k: int) -> Setpoints:
+        """Return the set points of instant ``k``: the operating point, the axis' moved."""
+        name = SETPOINT_FIELDS[self.axis]
+        operating = replace(operating, speed=self.speed)
+        return replace(operating, **{name: getattr(operating, name) + self.moves[k]})
+
+    def command(self, autopilot_command: float, k: int, limits: Tuple[float, float]) -> float:
+        """Return the command sent at instant ``k``: the autopilot's plus the dither, clipped."""
+        return min(max(autopilot_command + self.dither[k], limits[0]), limits[1])
+
+
+def experiment_phases(speeds: Sequence[float], axes: Sequence[str], excitation: Excitation,
+                      period: float) -> List[Phase]:
+    """Return the phases of the experiment: each speed, each axis, at ``period`` s."""
+    n_settle = round(excitation.settle / period)
+    n_run = round(excitation.duration / period)
+    settle = np.zeros(n_settle)
+    return [Phase(float(speed), axis,
+                  np.concatenate([settle, excitation.sequence(axis, n_run)]),
+                  np.concatenate([settle, excitation.sequence(axis, n_run, setpoint=True)]),
+                  n_settle)
+            for speed in speeds for axis in axes]
+
+
 def run_experiment(plant: Plant, autopilot: Autopilot, speeds: Sequence[float],
                    axes: Sequence[str] = AXES,
                    command_limits: Mapping[str, Tuple[float, float]] = None,
@@ -118,49 +162,60 @@ def run_experiment(plant: Plant, autopilot: Autopilot, speeds: Sequence[float],
     """
     Fly the excitation experiment; return one :class:`Segment` per (speed, axis).
 
+    Each phase starts from the plant trimmed at the operating point.
+
     :param command_limits: (low, high) per axis that dithered commands are clipped to
         (default: no clipping; the actuators saturate anyway).
     :raises IdentificationError: the vehicle left the envelope or the plant diverged.
     """
     period = autopilot.control_period
-    n_settle = round(excitation.settle / period)
-    n_run = round(excitation.duration / period)
     segments = []
-    for speed in speeds:
-        operating = Setpoints(speed=float(speed), heading=heading, depth=depth)
-        for axis in axes:
-            dither = np.concatenate([np.zeros(n_settle), excitation.sequence(axis, n_run)])
-            moves = np.concatenate([np.zeros(n_settle),
-                                    excitation.sequence(axis, n_run, setpoint=True)])
-            setpoint_name = SETPOINT_FIELDS[axis]
-            low, high = (command_limits or {}).get(axis, (-math.inf, math.inf))
-            states = np.empty((n_run, len(STATE_FIELDS)))
-            commands = np.empty(n_run)
-            plant.reset(initial_state({'initial.speed': speed, 'initial.depth': depth,
-                                       'initial.heading': heading}, plant))
-            autopilot.reset()
-            for k in range(n_settle + n_run):
-                setpoints = replace(operating, **{
-                    setpoint_name: getattr(operating, setpoint_name) + moves[k]})
-                measured = plant.measure()
-                why = envelope.violation(plant.state, operating)
-                if why:
-                    raise IdentificationError(
-                        f'experiment aborted ({axis} at {speed:g} m/s, t = {k * period:.1f} s): '
-                        f'{why}')
-                command, _ = autopilot.step(measured, setpoints)
-                name = COMMAND_FIELDS[axis]
-                value = min(max(getattr(command, name) + dither[k], low), high)
-                command = Commands(**{**vars(command), name: value})
-                if k >= n_settle:
-                    states[k - n_settle] = measured.to_array()
-                    commands[k - n_settle] = value
-                try:
-                    plant.step(command, period)
-                except PlantDivergedError as error:
-                    raise IdentificationError(f'experiment aborted: {error}') from None
-            segments.append(Segment(axis, float(speed), period, states, commands))
+    for phase in experiment_phases(speeds, axes, excitation, period):
+        operating = Setpoints(speed=phase.speed, heading=heading, depth=depth)
+        limits = (command_limits or {}).get(phase.axis, (-math.inf, math.inf))
+        name = COMMAND_FIELDS[phase.axis]
+        recording = Recording(phase, period)
+        plant.reset(initial_state({'initial.speed': phase.speed, 'initial.depth': depth,
+                                   'initial.heading': heading}, plant))
+        autopilot.reset()
+        for k in range(phase.instants):
+            measured = plant.measure()
+            why = envelope.violation(plant.state, operating)
+            if why:
+                raise IdentificationError(
+                    f'experiment aborted ({phase.axis} at {phase.speed:g} m/s, '
+                    f't = {k * period:.1f} s): {why}')
+            command, _ = autopilot.step(measured, phase.setpoints(operating, k))
+            value = phase.command(getattr(command, name), k, limits)
+            recording.add(k, measured, value)
+            try:
+                plant.step(Commands(**{**vars(command), name: value}), period)
+            except PlantDivergedError as error:
+                raise IdentificationError(f'experiment aborted: {error}') from None
+        segments.append(recording.segment())
     return segments
+
+
+class Recording:
+    """The recorded instants of one phase: measured states and the commands sent."""
+
+    def __init__(self, phase: Phase, period: float):
+        """Make room for the phase's recorded instants (after its settling)."""
+        self.phase, self.period = phase, period
+        count = phase.instants - phase.settle
+        self.states = np.full((count, len(STATE_FIELDS)), np.nan)
+        self.commands = np.full(count, np.nan)
+
+    def add(self, k: int, measured, command: float) -> None:
+        """Record instant ``k`` of the phase (settling instants are not kept)."""
+        if k >= self.phase.settle:
+            self.states[k - self.phase.settle] = measured.to_array()
+            self.commands[k - self.phase.settle] = command
+
+    def segment(self) -> Segment:
+        """Return the phase's :class:`Segment` (IdentificationError for a missing instant)."""
+        return Segment(self.phase.axis, self.phase.speed, self.period, self.states,
+                       self.commands)
 
 
 def required_columns(axes: Sequence[str] = AXES) -> List[str]:
