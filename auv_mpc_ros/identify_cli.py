@@ -16,8 +16,9 @@
 ``auv_mpc_identify``: fit the three MPC models to a vehicle's own manoeuvres.
 
 Flies the closed-loop excitation experiment on the headless plant of the params
-file (its ``plant_simulator.vehicle``, or ``--vehicle``), or reads a recorded
-``trajectory.csv`` (``--csv``), fits the grey-box models and writes, into
+file (its ``plant_simulator.vehicle``, or ``--vehicle``), or over the ROS topics
+of running nodes (``--ros``, :mod:`auv_mpc_ros.nodes.identification_node`), or
+reads a recorded ``trajectory.csv`` (``--csv``), fits the grey-box models and writes, into
 ``--out``: ``identified_models.yaml``, ``identified_params.yaml`` (give it to
 ``auv_mpc_sim``, ``auv_mpc_design`` or the nodes with ``--params-file``),
 ``report.txt``, ``report.json`` and ``<axis>.png`` (held-out data against the
@@ -33,10 +34,10 @@ import sys
 from typing import Dict, Optional, Sequence
 
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant, node_name
-from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.config import DEFAULT_NAMESPACE, load_params
 from auv_mpc_ros.core.identification import AXES, FitSettings, IdentificationError, identify
 from auv_mpc_ros.core.identification_experiment import (
-    Excitation, run_experiment, segments_from_csv)
+    Excitation, experiment_phases, run_experiment, segments_from_csv)
 from auv_mpc_ros.core.identified_models import (
     check_fits, fit_entry, identified_params, models_document, params_document, report_text)
 from auv_mpc_ros.core.plants import make_plant, PLANTS
@@ -71,6 +72,21 @@ def _parser() -> argparse.ArgumentParser:
                         help="sensor noise of the experiment: the params file's, or the "
                         "levels the controllers' filters assume (estimator.measurement_std)")
     parser.add_argument('--csv', type=Path, help='identify from this recorded run instead')
+    parser.add_argument('--ros', action='store_true', help='fly the experiment over the ROS '
+                        'topics of a running plant_simulator (or vehicle) and controllers; the '
+                        'plant takes its commands from cmd_dithered/* (docs/identification.md)')
+    parser.add_argument('--namespace', default=DEFAULT_NAMESPACE,
+                        help=f'--ros: namespace of the nodes (default {DEFAULT_NAMESPACE})')
+    parser.add_argument('--lockstep', action='store_true', help='--ros: the running plant is '
+                        'in lockstep (default: the lockstep parameter of the params file)')
+    parser.add_argument('--depth', type=float, help='operating depth (m); default 30, or where '
+                        'the vehicle is with --ros')
+    parser.add_argument('--heading', type=float, help='operating heading (rad, clockwise from '
+                        'north); default 0, or where the vehicle is with --ros')
+    parser.add_argument('--settle', type=float, default=Excitation().settle,
+                        help='undithered seconds before each axis and speed')
+    parser.add_argument('--stall-timeout', type=float, default=10.0,
+                        help='--ros: wall seconds without a state before giving up')
     parser.add_argument('--window', type=int, default=FitSettings().window,
                         help='samples per fit window')
     parser.add_argument('--out', type=Path, default=Path('runs') / 'identify',
@@ -109,15 +125,28 @@ def _segments(args: argparse.Namespace, params: Dict[str, Dict]):
     if args.csv is not None:
         return segments_from_csv(args.csv, args.axes), {'data': str(args.csv)}
     plant_params = params['plant_simulator']
-    plant = make_plant(plant_params, params['speed_controller'])
     matched = match_plant(params, plant_params['plant'])
-    autopilot = Autopilot.from_params(matched)
     speeds = args.speeds or params[node_name('steering')].get('model.schedule_speeds', [1.54])
     limits = {axis: (matched[node_name(axis)]['limits.input_min'],
                      matched[node_name(axis)]['limits.input_max']) for axis in AXES}
-    segments = run_experiment(plant, autopilot, speeds, args.axes, limits,
-                              Excitation(duration=args.duration))
-    provenance = {'data': 'closed-loop experiment', 'plant': plant_params['plant'],
+    excitation = Excitation(duration=args.duration, settle=args.settle)
+    if args.ros:
+        # Imported here: rclpy only for an experiment over the topics.
+        from auv_mpc_ros.nodes.identification_node import fly_over_ros
+        period = params[node_name('speed')]['control_period']
+        segments = fly_over_ros(
+            experiment_phases(speeds, args.axes, excitation, period), limits, period,
+            args.lockstep or bool(plant_params.get('lockstep', False)), args.namespace,
+            args.depth, args.heading, stall_timeout=args.stall_timeout)
+        data = f'closed-loop experiment over the ROS topics of {args.namespace}'
+    else:
+        plant = make_plant(plant_params, params['speed_controller'])
+        segments = run_experiment(plant, Autopilot.from_params(matched), speeds, args.axes,
+                                  limits, excitation,
+                                  depth=30.0 if args.depth is None else args.depth,
+                                  heading=0.0 if args.heading is None else args.heading)
+        data = 'closed-loop experiment'
+    provenance = {'data': data, 'plant': plant_params['plant'],
                   'vehicle': str(plant_params.get('vehicle', 'remus100')),
                   'hydrodynamic_scale': float(plant_params.get('hydrodynamic_scale', 1.0)),
                   'speeds': [float(s) for s in speeds],
@@ -155,6 +184,10 @@ def _run(args: argparse.Namespace) -> int:
         raise ValueError('--window must be at least 2 samples')
     if not (math.isfinite(args.duration) and args.duration > 0.0):
         raise ValueError('--duration must be a positive number of seconds')
+    if not (math.isfinite(args.settle) and args.settle >= 0.0):
+        raise ValueError('--settle must be a number of seconds >= 0')
+    if args.ros and args.csv is not None:
+        raise ValueError('--ros and --csv exclude each other')
     params = _experiment_params(args)
     segments, provenance = _segments(args, params)
     fits = identify(segments, FitSettings(window=args.window))
