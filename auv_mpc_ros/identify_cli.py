@@ -35,9 +35,10 @@ from typing import Dict, Optional, Sequence
 
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant, node_name
 from auv_mpc_ros.core.config import DEFAULT_NAMESPACE, load_params
-from auv_mpc_ros.core.identification import AXES, FitSettings, IdentificationError, identify
+from auv_mpc_ros.core.identification import AXES, FitSettings, IdentificationError
 from auv_mpc_ros.core.identification_experiment import (
     Excitation, experiment_phases, run_experiment, segments_from_csv)
+from auv_mpc_ros.core.identification_fit import identify
 from auv_mpc_ros.core.identified_models import (
     check_fits, fit_entry, identified_params, models_document, params_document, report_text)
 from auv_mpc_ros.core.plants import make_plant, PLANTS

@@ -30,6 +30,7 @@ Prints tables; asserts nothing.  Run: .venv/bin/python bench/bench_identify.py
 """
 
 import contextlib
+from dataclasses import replace
 import io
 import math
 from pathlib import Path
@@ -39,13 +40,15 @@ from typing import Dict
 from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.identification import identify
-from auv_mpc_ros.core.identification_experiment import run_experiment
+from auv_mpc_ros.core.identification import STRUCTURES
+from auv_mpc_ros.core.identification_experiment import Excitation, run_experiment
+from auv_mpc_ros.core.identification_fit import held_out_fit, identify
 from auv_mpc_ros.core.identified_models import params_document
 from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
-from auv_mpc_ros.core.plants import make_plant
+from auv_mpc_ros.core.plants import initial_state, make_plant
 from auv_mpc_ros.core.remus100 import linearise
 from auv_mpc_ros.core.simulation import run_scenario
+from auv_mpc_ros.core.vehicle import Commands
 import numpy as np
 import yaml
 
@@ -58,36 +61,77 @@ REVERSAL_BAND = math.radians(0.1)
 SPEEDS = (1.0, 1.54)
 
 
-def recovery(noise: str) -> None:
-    """Print identified against linearised entries of remus100 at 1.54 m/s."""
+class _TruthRecorder:
+    """A plant that also keeps the true state at each measurement (the noise-free truth)."""
+
+    def __init__(self, plant):
+        self._plant, self.truth = plant, []
+
+    def measure(self):
+        self.truth.append(self._plant.state.to_array())
+        return self._plant.measure()
+
+    def __getattr__(self, name):
+        return getattr(self._plant, name)
+
+
+def recovery(noise: str, duration: float = Excitation().duration) -> None:
+    """
+    Print identified against linearised entries of remus100 at 1.54 m/s.
+
+    The held-out fit is printed twice: against the measured states (what the report
+    shows; with sensor noise it cannot reach 100 %: the noise floor) and against the
+    noise-free true states of the same run (the model's own accuracy), each held-out
+    window predicted from its best initial state.  With noise, the median 95 %
+    half-width of the model entries says what the data can determine.
+    """
     params = load_params()
     plant_params = dict(params['plant_simulator'])
     if noise == 'shipped':
         plant_params.update(identify_cli.shipped_noise(params))
     params = {**params, 'plant_simulator': plant_params}
-    plant = make_plant(plant_params)
-    autopilot = Autopilot.from_params(match_plant(params, 'remus100'))
-    fits = identify(run_experiment(plant, autopilot, [1.54]))
+    plant = _TruthRecorder(make_plant(plant_params))
+    matched = match_plant(params, 'remus100')
+    limits = {axis: (matched[f'{axis}_controller']['limits.input_min'],
+                     matched[f'{axis}_controller']['limits.input_max'])
+              for axis in STRUCTURES}
+    segments = run_experiment(plant, Autopilot.from_params(matched), [1.54],
+                              command_limits=limits, excitation=Excitation(duration=duration))
+    phase = round(Excitation().settle / 0.2) + round(duration / 0.2)
+    truth = np.reshape(plant.truth, (len(segments), phase, -1))[:, -segments[0].commands.size:]
+    fits = identify(segments)
     linear = linearise(make_plant(params['plant_simulator']), 1.54)
-    print(f'\n== remus100 at 1.54 m/s, sensor noise: {noise}')
-    print(f'{"axis":>9} {"entry":>7} {"linearised":>11} {"identified":>11} {"error %":>8}')
+    print(f'\n== remus100 at 1.54 m/s, sensor noise: {noise}, {duration:g} s per axis')
+    print(f'{"axis":>9} {"entry":>7} {"linearised":>11} {"identified":>11} {"error %":>8} '
+          f'{"95 % +/- %":>10}')
     for axis in ('steering', 'depth'):
         fit = fits[axis][1.54]
-        worst = 0.0
+        worst, widths = 0.0, []
         for name, (ours, theirs) in _entries(axis, fit.model, linear[axis]).items():
             error = 100.0 * (ours - theirs) / theirs
             worst = max(worst, abs(error))
-            print(f'{axis:>9} {name:>7} {theirs:>11.4g} {ours:>11.4g} {error:>8.1f}')
-        print(f'{axis:>9} worst entry error {worst:.1f} %, held-out fit '
-              + ', '.join(f'{k} {v:.1f} %' for k, v in fit.fit.items()))
+            half = 100.0 * fit.intervals.get(name, math.nan) / abs(theirs)
+            widths += [] if math.isnan(half) else [half]
+            print(f'{axis:>9} {name:>7} {theirs:>11.4g} {ours:>11.4g} {error:>8.1f} '
+                  f'{half:>10.1f}')
+        k = [s.axis for s in segments].index(axis)
+        true_fit = held_out_fit(fit, [replace(segments[k], states=truth[k])])
+        print(f'{axis:>9} worst entry error {worst:.1f} %, median 95 % half-width '
+              f'{np.median(widths):.1f} %')
+        print(f'{axis:>9} held-out fit, measured: '
+              + ', '.join(f'{n} {v:.1f}' for n, v in fit.fit.items()) + ' %')
+        print(f'{axis:>9} held-out fit, true states: '
+              + ', '.join(f'{n} {v:.1f}' for n, v in true_fit.items()) + ' %')
     speed = fits['speed'][1.54]
     reference = {'a': -2 * 1.62 * 1.54 / 31.41, 'b': 0.9 / 31.41, 'tau': 0.5}
     found = {'a': speed.model.A[0, 0], 'b': speed.model.B[0, 0],
              'tau': speed.actuator_time_constant}
+    k = [s.axis for s in segments].index('speed')
+    true_fit = held_out_fit(speed, [replace(segments[k], states=truth[k])])
     print('    speed ' + ', '.join(
         f'{k} {found[k]:.4g} (linearised {reference[k]:.4g}, '
         f'{100 * (found[k] - reference[k]) / reference[k]:+.1f} %)' for k in reference)
-        + f', held-out fit u {speed.fit["u"]:.1f} %')
+        + f', held-out fit u {speed.fit["u"]:.1f} % measured, {true_fit["u"]:.1f} % true')
 
 
 def _entries(axis: str, model, reference) -> Dict[str, tuple]:
@@ -107,9 +151,10 @@ def reversals(command: np.ndarray) -> int:
     return int(np.count_nonzero(np.diff(signs)))
 
 
-def fly(params, scenario: str) -> Dict[str, float]:
-    """Fly ``scenario`` with ``params``; return the table's figures."""
-    trajectory = run_scenario(scenario, 'remus100', params)
+def fly(params, scenario: str, dive_duration: float = 300.0) -> Dict[str, float]:
+    """Fly ``scenario`` with ``params`` (the dive for ``dive_duration`` s); the figures."""
+    trajectory = run_scenario(scenario, 'remus100', params,
+                              duration=dive_duration if scenario == 'paper-depth' else None)
     metrics = trajectory_metrics(trajectory, params_limits(params))
     return {'depth settle s': metrics['depth'].settling_time,
             'heading settle s': metrics['steering'].settling_time,
@@ -119,10 +164,60 @@ def fly(params, scenario: str) -> Dict[str, float]:
             'max |pitch| deg': math.degrees(np.abs(trajectory.field('pitch')).max())}
 
 
-def comparison() -> None:
-    """Print the shipped-vs-identified table of each variant."""
+def shipped_params(params, folder: Path):
+    """
+    Return ``params`` flying remus100's shipped models on whatever vehicle the plant is.
+
+    remus100's linearisation at the schedule speeds (steering, depth) and its surge
+    model, written as an identified-models file so that ``match_plant`` keeps them
+    (it would give every vehicle its own exact linearisation, which a user's real
+    vehicle does not have).
+    """
+    from auv_mpc_ros.core.identification import AxisFit
+    from auv_mpc_ros.core.identified_models import identified_params, models_document
+    speeds = params['steering_controller']['model.schedule_speeds']
+    nominal = make_plant({'plant': 'remus100'})
+    fits = {axis: {} for axis in ('steering', 'depth')}
+    for speed in speeds:
+        for axis, model in linearise(nominal, speed).items():
+            fits[axis][speed] = AxisFit(
+                axis=axis, speed=speed, model=model, actuator_time_constant=0.1,
+                actuator_rate=math.inf, parameters={}, intervals={}, fit={}, poles=np.array([]),
+                zeros=np.array([]), warnings=(), held_out={})
+    path = folder / 'shipped_models.yaml'
+    path.write_text(yaml.safe_dump(models_document(fits, {'data': 'remus100 linearised'})))
+    shipped = identified_params(params, fits, path)
+    shipped['speed_controller'].update({
+        'model.source': 'identified', 'model.mass': 31.41, 'model.drag_coefficient': 1.62,
+        'model.damping': 2 * 1.62 * 1.54, 'model.actuator_time_constant': 0.5})
+    return shipped
+
+
+def dive_bound(params) -> float:
+    """
+    Return the pitch-limited time (s) of the 100 m dive on the params' vehicle.
+
+    100 m / (U sin theta), theta the smaller of the pitch limit and the steady pitch
+    the vehicle holds with its stern plane at the limit (at trim thrust, 1.54 m/s).
+    """
+    plant = make_plant(params['plant_simulator'])
+    speed = 1.54
+    plant.reset(initial_state({'initial.speed': speed, 'initial.depth': 50.0}, plant))
+    fin = params['depth_controller']['limits.input_max']
+    limit = params['depth_controller']['limits.pitch_max']
+    for _ in range(300):  # 60 s, or until the pitch passes the limit
+        plant.step(Commands(thrust=plant.trim_thrust(speed), stern_plane=fin), 0.2)
+        if abs(plant.state.pitch) > limit:
+            break
+    pitch = min(abs(plant.state.pitch), limit)
+    return 100.0 / (speed * math.sin(pitch))
+
+
+def comparison(labels=tuple(VARIANTS)) -> None:
+    """Print the shipped-vs-identified table of each variant, and the dive bound."""
     base = load_params()
-    for label, change in VARIANTS.items():
+    for label in labels:
+        change = VARIANTS[label]
         params = {**base, 'plant_simulator': {**base['plant_simulator'], **change}}
         with tempfile.TemporaryDirectory() as folder:
             variant = Path(folder) / 'params.yaml'
@@ -134,18 +229,34 @@ def comparison() -> None:
             if code != 0:
                 print(f'\n== {label}: identification failed')
                 continue
-            identified = load_params(out / 'identified_params.yaml')
-            print(f'\n== {label}')
-            header = None
+            flown = {'shipped': shipped_params(params, Path(folder)),
+                     'identified': load_params(out / 'identified_params.yaml')}
+            bound = dive_bound(match_plant(params, 'remus100'))
+            print(f'\n== {label}: 100 m dive pitch-limited bound {bound:.0f} s '
+                  f'(1.1x = {1.1 * bound:.0f} s)')
+            dive = max(300.0, 10.0 * math.ceil(0.13 * bound))  # 1.3x the bound, whole seconds
+            table = {(scenario, source): fly(values, scenario, dive)
+                     for scenario in SCENARIOS for source, values in flown.items()}
+            names = list(next(iter(table.values())))
+            print(f'{"scenario":>12} {"models":>10} ' + ' '.join(f'{n:>17}' for n in names))
+            for (scenario, source), figures in table.items():
+                print(f'{scenario:>12} {source:>10} ' + ' '.join(
+                    f'{_cell(value):>17}' for value in figures.values()))
             for scenario in SCENARIOS:
-                for source, flown in (('shipped', params), ('identified', identified)):
-                    figures = fly(flown, scenario)
-                    if header is None:
-                        header = f'{"scenario":>12} {"models":>10} ' + ' '.join(
-                            f'{name:>17}' for name in figures)
-                        print(header)
-                    print(f'{scenario:>12} {source:>10} ' + ' '.join(
-                        f'{_cell(value):>17}' for value in figures.values()))
+                better = [name for name in names if _better(
+                    table[scenario, 'identified'][name], table[scenario, 'shipped'][name])]
+                print(f'{scenario:>12} identified no worse on {len(better)}/{len(names)}: '
+                      + ', '.join(better))
+            settle = table['paper-depth', 'identified']['depth settle s']
+            verdict = 'yes' if settle is not None and settle <= 1.1 * bound else 'no'
+            print(f'  identified dive settles within 1.1x the bound: {verdict}')
+
+
+def _better(identified, shipped) -> bool:
+    """Return whether a figure (smaller is better; None = never settled) is no worse."""
+    if shipped is None:
+        return True
+    return identified is not None and identified <= shipped * 1.001 + 1e-9
 
 
 def _write_params(params, path: Path) -> None:
@@ -159,6 +270,7 @@ def _cell(value) -> str:
 
 
 if __name__ == '__main__':
-    for level in ('none', 'shipped'):
-        recovery(level)
+    recovery('none')
+    for seconds in (Excitation().duration, 2000.0):
+        recovery('shipped', seconds)
     comparison()

@@ -20,10 +20,10 @@ import math
 from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.identification import (
-    IdentificationError, identify, Segment, speed_model_params)
+from auv_mpc_ros.core.identification import IdentificationError, Segment, speed_model_params
 from auv_mpc_ros.core.identification_experiment import (
     Excitation, run_experiment, segments_from_csv)
+from auv_mpc_ros.core.identification_fit import identify
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.plotting import write_csv
 from auv_mpc_ros.core.remus100 import linearise
@@ -80,6 +80,22 @@ def test_fin_fits_predict_held_out_data_and_find_the_fin_gains(fin_fits):
         assert set(fit.intervals) >= {'A[1,1]', 'B[2]'}
     # The depth model is unstable as remus100's (the Munk moment).
     assert max(fits['depth'][1.54].poles.real) > 0.0
+
+
+def test_a_stiff_slow_vehicle_keeps_its_stable_fast_mode():
+    # hydrodynamic_scale 1.5 at 1 m/s: from one equation-error guess the fit settled on a
+    # pole at +2.9 1/s for the true -1.32 (the windows' initial states hid it) and the MPC
+    # built on it flew the survey to 56 deg of pitch.
+    plant_params = {**PARAMS['plant_simulator'], 'hydrodynamic_scale': 1.5}
+    params = {**PARAMS, 'plant_simulator': plant_params}
+    matched = match_plant(params, 'remus100')
+    fins = (matched['depth_controller']['limits.input_min'],
+            matched['depth_controller']['limits.input_max'])
+    segments = run_experiment(make_plant(plant_params), Autopilot.from_params(matched), [1.0],
+                              ('depth',), {'depth': fins})
+    poles = identify(segments)['depth'][1.0].poles
+    true = np.sort_complex(linearise(make_plant(plant_params), 1.0)['depth'].eigenvalues())
+    np.testing.assert_allclose(poles, true, atol=0.1)
 
 
 def test_bad_data_gives_one_clear_error(fin_fits):

@@ -44,8 +44,8 @@ from .models import zoh
 
 #: Sub-steps per sample over which the inputs are reconstructed and the states integrated.
 SUBSTEPS = 5
-#: Samples of the Savitzky-Golay smoothing of the equation-error initial guess.
-GUESS_SMOOTHING = 11
+#: Samples of the Savitzky-Golay smoothings of the equation-error initial guesses.
+GUESS_SMOOTHING = (5, 11, 21)
 
 
 @dataclass(frozen=True)
@@ -254,16 +254,17 @@ def predict(phi: np.ndarray, gains: np.ndarray, measured: np.ndarray, inputs: np
 
 
 def initial_guess(structure: Structure, data: np.ndarray, sample_time: float,
-                  tau: float) -> np.ndarray:
+                  tau: float, smoothing: int = 11) -> np.ndarray:
     """
     Equation-error least squares: smoothed rates on states, inputs and 1.
 
     Rows with a free entry hold no fixed (kinematic) one, so each is a plain
-    regression; Savitzky-Golay smoothing keeps most sensor noise out of the rates.
+    regression; Savitzky-Golay smoothing over ``smoothing`` samples keeps most sensor
+    noise out of the rates.
     """
     n = structure.n
     couplings = len(structure.coupling)
-    length = min(GUESS_SMOOTHING, data.shape[0] - 1 - (data.shape[0] % 2 == 0))
+    length = min(smoothing, data.shape[0] - 1 - (data.shape[0] % 2 == 0))
     rates = savgol_filter(data[:, :n], length, 2, deriv=1, delta=sample_time, axis=0)
     smooth = savgol_filter(data[:, :n + 1 + couplings], length, 2, axis=0)
     regressors = np.column_stack([smooth, np.ones(data.shape[0])])
