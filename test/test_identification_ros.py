@@ -20,20 +20,28 @@ The plant's command inputs are remapped to ``cmd_dithered/*`` and
 """
 
 import itertools
+import math
 import os
 import subprocess
 import sys
 
 from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.identification_experiment import Excitation, experiment_phases
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.remus100 import linearise
 from auv_mpc_ros.launcher.processes import CHILD_COMMANDS, stop_children
-from auv_mpc_ros.nodes.identification_node import DITHERED_TOPICS
+from auv_mpc_ros.core.vehicle import VehicleState
+from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.identification_node import DITHERED_TOPICS, IdentificationExperiment
 from auv_mpc_ros.nodes.params import PLANT_NODE
 from auv_mpc_ros.nodes.qos import COMMAND_TOPICS
+from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
+import rclpy.node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 import yaml
 
 _namespaces = itertools.count()
@@ -118,3 +126,46 @@ def test_no_running_vehicle_is_one_error_and_no_file(tmp_path, capsys):
         error.count('\n') == 1, error
     assert 'is plant_simulator running' in error
     assert not out.exists()
+
+
+def test_leaving_the_envelope_stops_the_dither_and_ends_the_experiment(ros):
+    phases = experiment_phases([1.54], ['depth'], Excitation(duration=10.0, settle=0.0), 0.2)
+    node = ros.add(IdentificationExperiment(
+        phases, {'depth': (-0.237, 0.237)}, 0.2, None, None, lockstep=True, namespace=ros.ns,
+        context=ros.context))
+    plant = ros.add(rclpy.node.Node('fake_plant', namespace=ros.ns, context=ros.context))
+    odom = plant.create_publisher(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS)
+    actuators = plant.create_publisher(JointState, qos.ACTUATORS_TOPIC, qos.STATE_QOS)
+    applied, depth_setpoints = [], []
+    for axis, topic in DITHERED_TOPICS.items():
+        plant.create_subscription(Float64, topic, lambda m, axis=axis: applied.append(
+            (axis, m.data)), qos.COMMAND_QOS)
+    plant.create_subscription(Float64, qos.SETPOINT_TOPICS['depth'],
+                              lambda m: depth_setpoints.append(m.data), qos.SETPOINT_QOS)
+    command = plant.create_publisher(Float64, COMMAND_TOPICS['depth'], qos.COMMAND_QOS)
+
+    def state(k, pitch):
+        stamp = conversions.time_message(round(k * 0.2 * conversions.NANOSECONDS))
+        vehicle = VehicleState(down=30.0, u=1.54, pitch=pitch)
+        odom.publish(conversions.state_to_odometry(vehicle, stamp))
+        actuators.publish(conversions.actuators_message(vehicle, stamp))
+
+    assert ros.spin(lambda: all(node.count_subscribers(f'{ros.ns}/{topic}') == 1
+                                for topic in DITHERED_TOPICS.values()), 30.0)
+    state(0, 0.0)
+    assert ros.spin(lambda: depth_setpoints, 30.0)  # the experiment started
+    # Around the depth the vehicle is at, moved by the set-point PRBS.
+    assert depth_setpoints[0] == pytest.approx(30.0 + phases[0].moves[0])
+    assert phases[0].moves[0] != 0.0
+    command.publish(Float64(data=0.01))
+    assert ros.spin(lambda: applied, 30.0)
+    assert applied[-1] == ('depth', pytest.approx(0.01 + phases[0].dither[0]))
+    assert phases[0].dither[0] != 0.0
+    state(1, math.radians(25.0))  # beyond the 20 deg of the envelope
+    assert ros.spin(lambda: node.finished, 30.0)
+    assert 'experiment aborted (depth at 1.54 m/s' in node.error and 'pitch 25.0' in node.error
+    assert ros.spin(lambda: depth_setpoints[-1] == 30.0, 30.0)  # back to the operating point
+    command.publish(Float64(data=0.02))
+    assert ros.spin(lambda: len(applied) == 2, 30.0)
+    assert applied[-1] == ('depth', 0.02)  # passed through, undithered
+    assert not node.segments
