@@ -30,12 +30,11 @@ from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.identification_experiment import Excitation, experiment_phases
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.remus100 import linearise
-from auv_mpc_ros.launcher.processes import CHILD_COMMANDS, stop_children
 from auv_mpc_ros.core.vehicle import VehicleState
+from auv_mpc_ros.launcher.processes import CHILD_COMMANDS, stop_children
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.identification_node import DITHERED_TOPICS, IdentificationExperiment
 from auv_mpc_ros.nodes.params import PLANT_NODE
-from auv_mpc_ros.nodes.qos import COMMAND_TOPICS
 from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
@@ -64,7 +63,7 @@ def vehicle(tmp_path, request):
     params = tmp_path / 'params.yaml'
     params.write_text(PARAMS)
     remaps = [argument for axis, topic in DITHERED_TOPICS.items()
-              for argument in ('-r', f'{COMMAND_TOPICS[axis]}:={topic}')]
+              for argument in ('-r', f'{qos.COMMAND_TOPICS[axis]}:={topic}')]
     children = []
     try:
         for name, module in CHILD_COMMANDS.items():
@@ -142,7 +141,7 @@ def test_leaving_the_envelope_stops_the_dither_and_ends_the_experiment(ros):
             (axis, m.data)), qos.COMMAND_QOS)
     plant.create_subscription(Float64, qos.SETPOINT_TOPICS['depth'],
                               lambda m: depth_setpoints.append(m.data), qos.SETPOINT_QOS)
-    command = plant.create_publisher(Float64, COMMAND_TOPICS['depth'], qos.COMMAND_QOS)
+    command = plant.create_publisher(Float64, qos.COMMAND_TOPICS['depth'], qos.COMMAND_QOS)
 
     def state(k, pitch):
         stamp = conversions.time_message(round(k * 0.2 * conversions.NANOSECONDS))
