@@ -27,6 +27,7 @@ from typing import Optional, Sequence, TextIO
 
 from auv_mpc_ros import mission_cli
 from auv_mpc_ros.core.autopilot import AXES, match_plant, node_name
+from auv_mpc_ros.core.autopilot_cache import cached_autopilot
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, run_report, trajectory_metrics
 from auv_mpc_ros.core.plant_base import PlantDivergedError
@@ -36,9 +37,9 @@ from auv_mpc_ros.core.run_files import check_writable, write_json
 from auv_mpc_ros.core.scenarios import (
     custom_scenario, load_scenario, load_scenario_table, scenario_from_dict, SETPOINT_NAMES)
 from auv_mpc_ros.core.setpoint_range import check_setpoints
-from auv_mpc_ros.core.simulation import control_steps, run_scenario
+from auv_mpc_ros.core.simulation import build_closed_loop, control_steps, simulate
 from auv_mpc_ros.core.vehicle import Setpoints
-from auv_mpc_ros.entry_points import INTERRUPTED
+from auv_mpc_ros.entry_points import run_command, USER_ERRORS
 
 PROGRAM = 'auv_mpc_sim'
 BAR_WIDTH = 40
@@ -135,8 +136,10 @@ def _run(args: argparse.Namespace) -> int:
     show_progress = {'auto': sys.stderr.isatty(), 'always': True, 'never': False}[args.progress]
     progress = ProgressBar(sys.stderr, f'{scenario.name} on {plant_name}') \
         if show_progress else None
-    trajectory = run_scenario(scenario, plant_name, params, duration=args.duration,
-                              seed=args.seed, progress=progress)
+    plant, autopilot, _ = build_closed_loop(params, plant_name, args.seed,
+                                            build_autopilot=cached_autopilot)
+    trajectory = simulate(plant, autopilot, scenario, duration=args.duration,
+                          plant_name=plant_name, progress=progress)
     limits = params_limits(match_plant(params, plant_name))  # the limits flown (the vehicle's)
     metrics = trajectory_metrics(trajectory, limits)
     write_csv(trajectory, out / 'trajectory.csv')
@@ -154,22 +157,15 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+#: The user errors of a run: bad input (2) or a plant that diverged (1).
+ERRORS = {**USER_ERRORS, MemoryError: (2, 'out of memory; give a shorter --duration'),
+          PlantDivergedError: (1, 'the closed loop diverged: ')}
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the command line; return the exit code (0 ok, 1 plant diverged, 2 bad input)."""
     args = _parser().parse_args(argv)
-    try:
-        return _run(args)
-    except (OSError, ValueError) as error:
-        print(f'{PROGRAM}: error: ' + ' '.join(str(error).split()), file=sys.stderr)
-        return 2
-    except MemoryError:
-        print(f'{PROGRAM}: error: out of memory; give a shorter --duration', file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        return INTERRUPTED
-    except PlantDivergedError as error:
-        print(f'{PROGRAM}: error: the closed loop diverged: {error}', file=sys.stderr)
-        return 1
+    return run_command(PROGRAM, lambda: _run(args), ERRORS)
 
 
 if __name__ == '__main__':

@@ -30,10 +30,10 @@ fields are the commands applied, clipped to the fin and thrust limits when
 
 from typing import Optional
 
-from numba import njit
 import numpy as np
 
 from .actuators import ActuatorLimits
+from .kernels import kernel
 from .models import depth_model, LinearModel, speed_model, steering_model, zoh
 from .plant_base import FixedStepPlant, SensorNoise
 from .vehicle import Commands, STATE_FIELDS
@@ -54,7 +54,7 @@ _STERN_PLANE = STATE_FIELDS.index('stern_plane')
 _THRUST = STATE_FIELDS.index('thrust')
 
 
-@njit(cache=True)
+@kernel
 def integrate_linear(x, index, ad, bd, commands, dt, n_steps):
     """
     Advance the full state array ``x`` in place by ``n_steps`` ZOH steps of ``dt`` seconds.
@@ -147,6 +147,10 @@ class LinearPlant(FixedStepPlant):
         self._speed = speed
         self._limits = limits
         self._commands = np.zeros(len(inputs))
+        # Load the compiled integrator now (zero steps on a scratch state), not in the
+        # first step of a timed run.
+        integrate_linear(self._x.copy(), self._index, self.Ad, self.Bd, self._commands, self.dt,
+                         0)
 
     def trim_thrust(self, speed: float) -> float:
         """Return the thrust (N) that holds surge ``speed`` (m/s) steady on the speed model."""
