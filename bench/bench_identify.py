@@ -16,17 +16,22 @@
 Identification figures: recovery of remus100's own linearisation, and identified vs shipped MPC.
 
 1. remus100 identified at 1.54 m/s, without noise and with the sensor noise the
-   controllers' filters assume (``auv_mpc_identify --noise shipped``): every
-   nonzero entry of the identified A, B against :func:`linearise`, and the
-   held-out fit of each axis (targets: within 5 %, fit >= 95 %).
+   controllers' filters assume (``auv_mpc_identify --noise shipped``), 200 s and
+   2000 s per axis: every nonzero entry of the identified A, B against
+   :func:`linearise` with its 95 % half-width, and the held-out fit of each state
+   against the measured states and against the noise-free true ones (targets:
+   within 5 %, fit >= 95 %).
 2. remus100-nomunk and remus100 at hydrodynamic_scale 0.6 and 1.5, identified
-   at 1.0 and 1.54 m/s: the survey and the 100 m dive flown with the shipped
-   models (remus100's linearisation) and with the identified ones: 2 % settling
-   of depth and heading, depth overshoot, stern-plane and rudder reversals
-   (sign changes of the command move above 0.1 deg), max |pitch|.
+   (noise-free) at 1.0 and 1.54 m/s: the survey and the 100 m dive flown with the
+   shipped models (remus100's own linearisation and surge model, whatever the
+   vehicle) and with the identified ones: 2 % settling of depth and heading, depth
+   overshoot, stern-plane and rudder reversals (sign changes of the command moves
+   above 0.1 deg), max |pitch|; the dive's bound (the 98 m into the 2 % band at the
+   fastest descent flown, at the limit attitude) and whether the identified dive
+   settles within 1.1x of it.
 
 Prints tables; asserts nothing.  Run: .venv/bin/python bench/bench_identify.py
-(several minutes: one experiment per vehicle, speed and axis).
+(about 3 minutes on a quiet machine).
 """
 
 import contextlib
@@ -161,7 +166,15 @@ def fly(params, scenario: str, dive_duration: float = 300.0) -> Dict[str, float]
             'depth overshoot m': metrics['depth'].overshoot,
             'stern reversals': reversals(trajectory.command('depth')),
             'rudder reversals': reversals(trajectory.command('steering')),
-            'max |pitch| deg': math.degrees(np.abs(trajectory.field('pitch')).max())}
+            'max |pitch| deg': math.degrees(np.abs(trajectory.field('pitch')).max()),
+            'max descent m/s': _max_descent(trajectory)}
+
+
+def _max_descent(trajectory) -> float:
+    """Return the fastest descent (m/s) over 10 s of the run."""
+    down, time = trajectory.field('down'), trajectory.time
+    span = int(round(10.0 / (time[1] - time[0])))
+    return float(np.max((down[span:] - down[:-span]) / (time[span:] - time[:-span])))
 
 
 def shipped_params(params, folder: Path):
@@ -193,12 +206,12 @@ def shipped_params(params, folder: Path):
     return shipped
 
 
-def dive_bound(params) -> float:
+def pitch_bound(params) -> float:
     """
-    Return the pitch-limited time (s) of the 100 m dive on the params' vehicle.
+    Return 100 m / (U sin theta): the dive at 1.54 m/s on a flight path of the limit pitch.
 
-    100 m / (U sin theta), theta the smaller of the pitch limit and the steady pitch
-    the vehicle holds with its stern plane at the limit (at trim thrust, 1.54 m/s).
+    theta is the smaller of the pitch limit and the steady pitch the vehicle holds
+    with its stern plane at the limit (at trim thrust).
     """
     plant = make_plant(params['plant_simulator'])
     speed = 1.54
@@ -231,17 +244,23 @@ def comparison(labels=tuple(VARIANTS)) -> None:
                 continue
             flown = {'shipped': shipped_params(params, Path(folder)),
                      'identified': load_params(out / 'identified_params.yaml')}
-            bound = dive_bound(match_plant(params, 'remus100'))
-            print(f'\n== {label}: 100 m dive pitch-limited bound {bound:.0f} s '
-                  f'(1.1x = {1.1 * bound:.0f} s)')
-            dive = max(300.0, 10.0 * math.ceil(0.13 * bound))  # 1.3x the bound, whole seconds
+            formula = pitch_bound(match_plant(params, 'remus100'))
+            dive = max(300.0, 10.0 * math.ceil(0.15 * formula))  # 1.5x, whole seconds
             table = {(scenario, source): fly(values, scenario, dive)
                      for scenario in SCENARIOS for source, values in flown.items()}
-            names = list(next(iter(table.values())))
+            # The bound: the 98 m into the 2 % band at the fastest descent either flew at its
+            # limit attitude (the flight path is shallower than the pitch by the angle of
+            # attack; remus100-nomunk's stern plane holds only ~10 deg).
+            descent = max(table['paper-depth', source]['max descent m/s'] for source in flown)
+            bound = 98.0 / descent
+            print(f'\n== {label}: 100 m dive bound {bound:.0f} s at its fastest descent '
+                  f'{descent:.3f} m/s (1.1x = {1.1 * bound:.0f} s; 100 m / (U sin theta_max) = '
+                  f'{formula:.0f} s)')
+            names = [name for name in next(iter(table.values())) if name != 'max descent m/s']
             print(f'{"scenario":>12} {"models":>10} ' + ' '.join(f'{n:>17}' for n in names))
             for (scenario, source), figures in table.items():
                 print(f'{scenario:>12} {source:>10} ' + ' '.join(
-                    f'{_cell(value):>17}' for value in figures.values()))
+                    f'{_cell(figures[name]):>17}' for name in names))
             for scenario in SCENARIOS:
                 better = [name for name in names if _better(
                     table[scenario, 'identified'][name], table[scenario, 'shipped'][name])]
