@@ -35,7 +35,7 @@ import pytest
 PARAMS = load_params()
 
 
-def _experiment(axes, duration=150.0, excitation=None):
+def _experiment(axes, duration=Excitation().duration, excitation=None):
     plant = make_plant(PARAMS['plant_simulator'])
     autopilot = Autopilot.from_params(match_plant(PARAMS, 'remus100'))
     excitation = excitation or Excitation(duration=duration)
@@ -69,17 +69,34 @@ def test_speed_fit_recovers_the_surge_model_and_thrust_lag():
     assert fit.output_fit >= 95.0
 
 
-def test_fin_fits_predict_held_out_data_and_find_the_fin_gains(fin_fits):
+def test_fin_fits_recover_the_linearisation_and_predict_held_out_data(fin_fits):
     plant, _, fits = fin_fits
     linear = linearise(plant, 1.54)
     for axis in ('steering', 'depth'):
         fit = fits[axis][1.54]
-        assert fit.output_fit >= 95.0, (axis, fit.fit)
-        np.testing.assert_allclose(fit.model.B, linear[axis].B, rtol=0.1, atol=1e-9)
+        assert min(fit.fit.values()) >= 95.0, (axis, fit.fit)
+        # Every entry within 5 % (it was 17 % / 52 % off: the slew limit never fitted,
+        # the heel left out of the steering data, a set-point PRBS into the quadratic drag).
+        np.testing.assert_allclose(fit.model.A, linear[axis].A, rtol=0.05, atol=1e-9)
+        np.testing.assert_allclose(fit.model.B, linear[axis].B, rtol=0.05, atol=1e-9)
         assert fit.actuator_time_constant == pytest.approx(0.1, rel=0.1)  # the fin servo
+        assert fit.actuator_rate == pytest.approx(0.5, rel=0.1)  # and its slew limit
         assert set(fit.intervals) >= {'A[1,1]', 'B[2]'}
     # The depth model is unstable as remus100's (the Munk moment).
     assert max(fits['depth'][1.54].poles.real) > 0.0
+
+
+def test_with_sensor_noise_the_fit_stays_in_the_right_basin():
+    # From the one equation-error guess of noisy rates the fits went to 206 % (steering) and
+    # 2387 % (depth) off; the 95 % intervals of 200 s of noisy data are some 25-70 %.
+    noisy = {**PARAMS['plant_simulator'], **identify_cli.shipped_noise(PARAMS)}
+    params = {**PARAMS, 'plant_simulator': noisy}
+    segments = run_experiment(make_plant(noisy), Autopilot.from_params(
+        match_plant(params, 'remus100')), [1.54], ('steering', 'depth'))
+    linear = linearise(make_plant(PARAMS['plant_simulator']), 1.54)
+    for axis, fit in identify(segments).items():
+        np.testing.assert_allclose(fit[1.54].model.A, linear[axis].A, rtol=0.4, atol=1e-9)
+        np.testing.assert_allclose(fit[1.54].model.B, linear[axis].B, rtol=0.4, atol=1e-9)
 
 
 def test_a_stiff_slow_vehicle_keeps_its_stable_fast_mode():
