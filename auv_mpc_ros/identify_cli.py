@@ -37,7 +37,7 @@ from auv_mpc_ros.core.autopilot import Autopilot, match_plant, node_name
 from auv_mpc_ros.core.config import DEFAULT_NAMESPACE, load_params
 from auv_mpc_ros.core.identification import AXES, FitSettings, IdentificationError
 from auv_mpc_ros.core.identification_experiment import (
-    Excitation, experiment_phases, run_experiment, segments_from_csv)
+    Excitation, experiment_controllers, experiment_phases, run_experiment, segments_from_csv)
 from auv_mpc_ros.core.identification_fit import identify
 from auv_mpc_ros.core.identified_models import (
     check_fits, fit_entry, identified_params, models_document, params_document, report_text)
@@ -126,7 +126,7 @@ def _segments(args: argparse.Namespace, params: Dict[str, Dict]):
     if args.csv is not None:
         return segments_from_csv(args.csv, args.axes), {'data': str(args.csv)}
     plant_params = params['plant_simulator']
-    matched = match_plant(params, plant_params['plant'])
+    matched = match_plant(experiment_controllers(params), plant_params['plant'])
     speeds = args.speeds or params[node_name('steering')].get('model.schedule_speeds', [1.54])
     limits = {axis: (matched[node_name(axis)]['limits.input_min'],
                      matched[node_name(axis)]['limits.input_max']) for axis in AXES}

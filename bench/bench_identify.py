@@ -46,7 +46,8 @@ from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.identification import STRUCTURES
-from auv_mpc_ros.core.identification_experiment import Excitation, run_experiment
+from auv_mpc_ros.core.identification_experiment import (
+    Excitation, experiment_controllers, run_experiment)
 from auv_mpc_ros.core.identification_fit import held_out_fit, identify
 from auv_mpc_ros.core.identified_models import params_document
 from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
@@ -96,7 +97,7 @@ def recovery(noise: str, duration: float = Excitation().duration) -> None:
         plant_params.update(identify_cli.shipped_noise(params))
     params = {**params, 'plant_simulator': plant_params}
     plant = _TruthRecorder(make_plant(plant_params))
-    matched = match_plant(params, 'remus100')
+    matched = match_plant(experiment_controllers(params), 'remus100')
     limits = {axis: (matched[f'{axis}_controller']['limits.input_min'],
                      matched[f'{axis}_controller']['limits.input_max'])
               for axis in STRUCTURES}

@@ -22,7 +22,7 @@ from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.identification import IdentificationError, Segment, speed_model_params
 from auv_mpc_ros.core.identification_experiment import (
-    Excitation, run_experiment, segments_from_csv)
+    Excitation, experiment_controllers, run_experiment, segments_from_csv)
 from auv_mpc_ros.core.identification_fit import identify
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.plotting import write_csv
@@ -37,7 +37,7 @@ PARAMS = load_params()
 
 def _experiment(axes, duration=Excitation().duration, excitation=None):
     plant = make_plant(PARAMS['plant_simulator'])
-    autopilot = Autopilot.from_params(match_plant(PARAMS, 'remus100'))
+    autopilot = Autopilot.from_params(match_plant(experiment_controllers(PARAMS), 'remus100'))
     excitation = excitation or Excitation(duration=duration)
     return plant, run_experiment(plant, autopilot, [1.54], axes, excitation=excitation)
 
@@ -50,7 +50,7 @@ def fin_fits():
 
 def test_speed_fit_recovers_the_surge_model_and_thrust_lag():
     plant = make_plant(PARAMS['plant_simulator'])
-    matched = match_plant(PARAMS, 'remus100')
+    matched = match_plant(experiment_controllers(PARAMS), 'remus100')
     thrust = (matched['speed_controller']['limits.input_min'],
               matched['speed_controller']['limits.input_max'])
     segments = run_experiment(plant, Autopilot.from_params(matched), [1.0, 1.54], ('speed',),
@@ -92,7 +92,7 @@ def test_with_sensor_noise_the_fit_stays_in_the_right_basin():
     noisy = {**PARAMS['plant_simulator'], **identify_cli.shipped_noise(PARAMS)}
     params = {**PARAMS, 'plant_simulator': noisy}
     segments = run_experiment(make_plant(noisy), Autopilot.from_params(
-        match_plant(params, 'remus100')), [1.54], ('steering', 'depth'))
+        match_plant(experiment_controllers(params), 'remus100')), [1.54], ('steering', 'depth'))
     linear = linearise(make_plant(PARAMS['plant_simulator']), 1.54)
     for axis, fit in identify(segments).items():
         np.testing.assert_allclose(fit[1.54].model.A, linear[axis].A, rtol=0.4, atol=1e-9)
@@ -105,7 +105,7 @@ def test_a_stiff_slow_vehicle_keeps_its_stable_fast_mode():
     # built on it flew the survey to 56 deg of pitch.
     plant_params = {**PARAMS['plant_simulator'], 'hydrodynamic_scale': 1.5}
     params = {**PARAMS, 'plant_simulator': plant_params}
-    matched = match_plant(params, 'remus100')
+    matched = match_plant(experiment_controllers(params), 'remus100')
     fins = (matched['depth_controller']['limits.input_min'],
             matched['depth_controller']['limits.input_max'])
     segments = run_experiment(make_plant(plant_params), Autopilot.from_params(matched), [1.0],

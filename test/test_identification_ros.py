@@ -49,6 +49,12 @@ PARAMS = """
   ros__parameters:
     initial: {depth: 30.0, speed: 1.54}
     lockstep_subscribers: 4   # the three controllers and the experiment
+/**/steering_controller:
+  ros__parameters:
+    mpc: {hold: {input_rate_weight: 0.0}}   # one design throughout, as docs/identification.md
+/**/depth_controller:
+  ros__parameters:
+    mpc: {hold: {input_rate_weight: 0.0}}
 /**:
   ros__parameters:
     lockstep: true

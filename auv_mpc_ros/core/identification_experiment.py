@@ -31,7 +31,7 @@ from typing import Dict, List, Mapping, Sequence, Tuple
 import numpy as np
 from scipy.signal import max_len_seq
 
-from .autopilot import Autopilot, AXES, COMMAND_FIELDS, SETPOINT_FIELDS
+from .autopilot import Autopilot, AXES, COMMAND_FIELDS, node_name, SETPOINT_FIELDS
 from .identification import IdentificationError, Segment, STRUCTURES
 from .plant_base import PlantDivergedError
 from .plants import initial_state
@@ -139,6 +139,23 @@ class Phase:
     def command(self, autopilot_command: float, k: int, limits: Tuple[float, float]) -> float:
         """Return the command sent at instant ``k``: the autopilot's plus the dither, clipped."""
         return min(max(autopilot_command + self.dither[k], limits[0]), limits[1])
+
+
+#: Controller parameters the experiment flies with, whatever the params file says: one
+#: design throughout.  The hold design (a heavy input-rate weight within a band of the
+#: set point, H8's ride quality) switches the loop with the set-point PRBS inside its band,
+#: and took the noise-free depth damping 4.4 % -> 8.6 % off.
+EXPERIMENT_CONTROLLER_PARAMS = {'mpc.hold.input_rate_weight': 0.0}
+
+
+def experiment_controllers(params_by_node: Mapping[str, Mapping]) -> Dict[str, Dict]:
+    """Return a copy of the params with the controllers set up for the experiment."""
+    params = {node: dict(values) for node, values in params_by_node.items()}
+    for axis in AXES:
+        params[node_name(axis)].update(
+            (name, value) for name, value in EXPERIMENT_CONTROLLER_PARAMS.items()
+            if name in params[node_name(axis)])
+    return params
 
 
 def experiment_phases(speeds: Sequence[float], axes: Sequence[str], excitation: Excitation,
