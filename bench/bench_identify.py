@@ -27,8 +27,8 @@ Identification figures: recovery of remus100's own linearisation, and identified
    vehicle) and with the identified ones: 2 % settling of depth and heading, depth
    overshoot, stern-plane and rudder reversals (sign changes of the command moves
    above 0.1 deg), max |pitch|; the dive's bound (the 98 m into the 2 % band at the
-   fastest descent flown, at the limit attitude) and whether the identified dive
-   settles within 1.1x of it.
+   steepest steady descent, :mod:`auv_mpc_ros.core.dive_bound`) and whether the
+   identified dive settles within 1.1x of it.
 
 Prints tables; asserts nothing.  Run: .venv/bin/python bench/bench_identify.py
 (about 3 minutes on a quiet machine).
@@ -45,16 +45,16 @@ from typing import Dict
 from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.dive_bound import steepest_descent
 from auv_mpc_ros.core.identification import STRUCTURES
 from auv_mpc_ros.core.identification_experiment import (
     Excitation, experiment_controllers, run_experiment)
 from auv_mpc_ros.core.identification_fit import held_out_fit, identify
 from auv_mpc_ros.core.identified_models import params_document
 from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
-from auv_mpc_ros.core.plants import initial_state, make_plant
+from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.remus100 import linearise
 from auv_mpc_ros.core.simulation import run_scenario
-from auv_mpc_ros.core.vehicle import Commands
 import numpy as np
 import yaml
 
@@ -167,15 +167,7 @@ def fly(params, scenario: str, dive_duration: float = 300.0) -> Dict[str, float]
             'depth overshoot m': metrics['depth'].overshoot,
             'stern reversals': reversals(trajectory.command('depth')),
             'rudder reversals': reversals(trajectory.command('steering')),
-            'max |pitch| deg': math.degrees(np.abs(trajectory.field('pitch')).max()),
-            'max descent m/s': _max_descent(trajectory)}
-
-
-def _max_descent(trajectory) -> float:
-    """Return the fastest descent (m/s) over 10 s of the run."""
-    down, time = trajectory.field('down'), trajectory.time
-    span = int(round(10.0 / (time[1] - time[0])))
-    return float(np.max((down[span:] - down[:-span]) / (time[span:] - time[:-span])))
+            'max |pitch| deg': math.degrees(np.abs(trajectory.field('pitch')).max())}
 
 
 def shipped_params(params, folder: Path):
@@ -207,24 +199,12 @@ def shipped_params(params, folder: Path):
     return shipped
 
 
-def pitch_bound(params) -> float:
-    """
-    Return 100 m / (U sin theta): the dive at 1.54 m/s on a flight path of the limit pitch.
-
-    theta is the smaller of the pitch limit and the steady pitch the vehicle holds
-    with its stern plane at the limit (at trim thrust).
-    """
-    plant = make_plant(params['plant_simulator'])
-    speed = 1.54
-    plant.reset(initial_state({'initial.speed': speed, 'initial.depth': 50.0}, plant))
-    fin = params['depth_controller']['limits.input_max']
-    limit = params['depth_controller']['limits.pitch_max']
-    for _ in range(300):  # 60 s, or until the pitch passes the limit
-        plant.step(Commands(thrust=plant.trim_thrust(speed), stern_plane=fin), 0.2)
-        if abs(plant.state.pitch) > limit:
-            break
-    pitch = min(abs(plant.state.pitch), limit)
-    return 100.0 / (speed * math.sin(pitch))
+def dive_bound(params) -> float:
+    """Return the 100 m dive's bound (s): the 98 m into the 2 % band at the steepest descent."""
+    depth = params['depth_controller']
+    descent = steepest_descent(make_plant(params['plant_simulator']), 1.54,
+                               depth['limits.pitch_max'], depth['limits.input_max'])
+    return descent.time_bound(98.0)
 
 
 def comparison(labels=tuple(VARIANTS)) -> None:
@@ -245,19 +225,13 @@ def comparison(labels=tuple(VARIANTS)) -> None:
                 continue
             flown = {'shipped': shipped_params(params, Path(folder)),
                      'identified': load_params(out / 'identified_params.yaml')}
-            formula = pitch_bound(match_plant(params, 'remus100'))
-            dive = max(300.0, 10.0 * math.ceil(0.15 * formula))  # 1.5x, whole seconds
+            bound = dive_bound(match_plant(params, 'remus100'))
+            dive = max(300.0, 10.0 * math.ceil(0.15 * bound))  # 1.5x the bound, whole seconds
             table = {(scenario, source): fly(values, scenario, dive)
                      for scenario in SCENARIOS for source, values in flown.items()}
-            # The bound: the 98 m into the 2 % band at the fastest descent either flew at its
-            # limit attitude (the flight path is shallower than the pitch by the angle of
-            # attack; remus100-nomunk's stern plane holds only ~10 deg).
-            descent = max(table['paper-depth', source]['max descent m/s'] for source in flown)
-            bound = 98.0 / descent
-            print(f'\n== {label}: 100 m dive bound {bound:.0f} s at its fastest descent '
-                  f'{descent:.3f} m/s (1.1x = {1.1 * bound:.0f} s; 100 m / (U sin theta_max) = '
-                  f'{formula:.0f} s)')
-            names = [name for name in next(iter(table.values())) if name != 'max descent m/s']
+            print(f'\n== {label}: 100 m dive bound {bound:.0f} s (1.1x = {1.1 * bound:.0f} s; '
+                  'the steepest steady descent, core/dive_bound.py)')
+            names = list(next(iter(table.values())))
             print(f'{"scenario":>12} {"models":>10} ' + ' '.join(f'{n:>17}' for n in names))
             for (scenario, source), figures in table.items():
                 print(f'{scenario:>12} {source:>10} ' + ' '.join(
