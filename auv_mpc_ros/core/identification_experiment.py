@@ -26,7 +26,7 @@ plant diverging) aborts the experiment with an :class:`IdentificationError`.
 from dataclasses import dataclass, field, replace
 import math
 from pathlib import Path
-from typing import Dict, List, Mapping, Sequence, Tuple
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.signal import max_len_seq
@@ -229,10 +229,10 @@ class Recording:
             self.states[k - self.phase.settle] = measured.to_array()
             self.commands[k - self.phase.settle] = command
 
-    def segment(self) -> Segment:
-        """Return the phase's :class:`Segment` (IdentificationError for a missing instant)."""
-        return Segment(self.phase.axis, self.phase.speed, self.period, self.states,
-                       self.commands)
+    def segment(self, length: Optional[int] = None) -> Segment:
+        """Return the phase's :class:`Segment` of the first ``length`` recorded instants."""
+        return Segment(self.phase.axis, self.phase.speed, self.period, self.states[:length],
+                       self.commands[:length])
 
 
 def required_columns(axes: Sequence[str] = AXES) -> List[str]:

@@ -28,9 +28,10 @@ axis under test, clips it to the actuator limits, passes the others through
 unchanged and publishes them on ``cmd_dithered/<actuator>``.  It records the state
 (``odom`` + ``actuators``, joined by stamp) and the command sent at each control
 instant, as the headless experiment does.  Each command of the axis under test is
-one control instant; in lockstep the controllers answer every instant once, so the
-k-th command after the first belongs to the state k Ts after the first one's, in real
-time to the newest state.
+one control instant (the dither's clock); in lockstep the controllers answer every
+instant once, so the k-th command after the first belongs to the state k Ts after the
+first one's.  In real time the controllers' timers jitter: the states (at the plant's
+publish rate) and the commands are resampled onto the uniform grid of the control period.
 Leaving the envelope stops the dither (commands pass through, set points back to
 the operating point) and ends the experiment with the reason.
 """
@@ -45,6 +46,7 @@ from auv_mpc_ros.core.identification_experiment import Envelope, Phase, Recordin
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
 from auv_mpc_ros.nodes import conversions, qos
 from nav_msgs.msg import Odometry
+import numpy as np
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -85,12 +87,15 @@ class IdentificationExperiment(Node):
         self._states: Dict[int, VehicleState] = {}
         self._newest: Optional[VehicleState] = None
         self._newest_instant = 0
+        self._newest_stamp = 0
         self._operating: Optional[Setpoints] = None
         self._phase = 0
         self._k = 0           # instant of the current phase
         self._instant: Optional[int] = None  # plant instant of the current command
-        self._pending: List[Tuple[Recording, List[Tuple[int, int, float]]]] = []
-        self._recording: Optional[Tuple[Recording, List[Tuple[int, int, float]]]] = None
+        #: Per recorded phase: the recording, the commands sent (instant of the phase,
+        #: plant instant or state stamp, value) and, in real time, the states (stamp, state).
+        self._pending: List[tuple] = []
+        self._recording: Optional[tuple] = None
         self._sent: Dict[str, float] = {}
         self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom,
                                  qos.STATE_QOS)
@@ -133,11 +138,13 @@ class IdentificationExperiment(Node):
             except ValueError as error:
                 self._fail(f'bad {qos.ODOM_TOPIC} message: {error}')
                 return
-            self._newest = state
+            self._newest, self._newest_stamp = state, stamp
             self._newest_instant = round(stamp / conversions.NANOSECONDS / self.period)
             self.last_state_time = time.monotonic()
             if self.lockstep:
                 self._states[self._newest_instant] = state
+            elif self._recording is not None:
+                self._recording[2].append((stamp, state))
             self._start()
             self._check_envelope(state)
         for table in (self._odometry, self._actuators):  # unmatched halves of old stamps
@@ -202,11 +209,12 @@ class IdentificationExperiment(Node):
             self._check_wiring()
             if self.error:
                 return command
-            self._recording = (Recording(phase, self.period), [])
+            self._recording = (Recording(phase, self.period), [],
+                               [(self._newest_stamp, self._newest)])
         if self._recording is not None:
-            self._recording[1].append((self._k, self._instant, value))
-            if not self.lockstep:
-                self._recording[0].add(self._k, self._newest, value)
+            # The instant in lockstep; in real time the stamp of the newest state.
+            when = self._instant if self.lockstep else self._newest_stamp
+            self._recording[1].append((self._k, when, value))
         self._k += 1
         self._instant += 1
         if self._k == phase.instants:
@@ -233,23 +241,48 @@ class IdentificationExperiment(Node):
     def _finish_segments(self) -> None:
         """Turn each recorded phase into a Segment once the states of its instants are in."""
         while self._pending and not self.error:
-            recording, sent = self._pending[0]
+            recording, sent, states = self._pending[0]
             if self.lockstep:
                 if not all(instant in self._states for _, instant, _ in sent):
                     return
                 for k, instant, value in sent:
                     recording.add(k, self._states[instant], value)
+                length = None
+            else:
+                length = self._resample(recording, sent, states)
             try:
-                self.segments.append(recording.segment())
+                self.segments.append(recording.segment(length))
             except IdentificationError as error:
                 self._fail(f'{recording.phase.axis} at {recording.phase.speed:g} m/s: {error}')
                 return
             self._pending.pop(0)
+            if not self.lockstep:
+                continue
             active = self._pending + ([self._recording] if self._recording else [])
-            oldest = min((i for _, entries in active for _, i, _ in entries),
+            oldest = min((i for _, entries, _ in active for _, i, _ in entries),
                          default=self._newest_instant)
             for instant in [i for i in self._states if i < oldest]:
                 del self._states[instant]
+
+    def _resample(self, recording: Recording, sent, states) -> int:
+        """
+        Record real-time data on the uniform grid of the control period; return its length.
+
+        The grid starts at the first command; at each grid time the newest state and
+        the command last sent (the controllers' timers jitter, the plant integrates
+        at its publish rate whatever the command's arrival).
+        """
+        stamps = np.array([stamp for stamp, _ in states])
+        sent_stamps = np.array([stamp for _, stamp, _ in sent])
+        step = round(self.period * conversions.NANOSECONDS)
+        grid = sent_stamps[0] + step * np.arange(len(sent))
+        grid = grid[grid <= stamps[-1]]
+        settle = recording.phase.settle
+        for j, t in enumerate(grid):
+            state = states[int(np.searchsorted(stamps, t, side='right')) - 1][1]
+            value = sent[int(np.searchsorted(sent_stamps, t, side='right')) - 1][2]
+            recording.add(settle + j, state, value)
+        return grid.size
 
 
 def fly_over_ros(phases: Sequence[Phase], limits: Mapping[str, Tuple[float, float]],
