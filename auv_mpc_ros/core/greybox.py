@@ -179,18 +179,21 @@ def actuator_path(start: np.ndarray, commands: np.ndarray, tau: float, rate: flo
 
 
 def reconstruct_inputs(structure: Structure, data: np.ndarray, commands: np.ndarray,
-                       servo: Optional[Tuple[float, float]], sample_time: float) -> np.ndarray:
+                       servo: Optional[Tuple[float, float]], sample_time: float,
+                       measured_path: Optional[np.ndarray] = None) -> np.ndarray:
     """
     Return the inputs over each sub-step of each sample: (samples - 1, SUBSTEPS, inputs).
 
-    A measured-input structure gets the fin path of the fitted ``servo`` (tau,
-    rate) from each measured position, bent to meet the next one, and the
-    couplings interpolated linearly; otherwise the held command.
+    A measured-input structure gets the fin path (the ``measured_path``, samples x
+    SUBSTEPS + 1, or that of the fitted ``servo`` (tau, rate) from each measured
+    position), bent to meet the next position, and the couplings interpolated
+    linearly; otherwise the held command.
     """
     if not structure.measured_input:
         return np.repeat(commands[:-1, None, None], SUBSTEPS, axis=1)
     n = structure.n
-    path = actuator_path(data[:-1, n], commands[:-1], servo[0], servo[1], sample_time)
+    path = measured_path[:-1].copy() if measured_path is not None else \
+        actuator_path(data[:-1, n], commands[:-1], servo[0], servo[1], sample_time)
     path += (data[1:, n] - path[:, -1])[:, None] * np.linspace(0.0, 1.0, SUBSTEPS + 1)[None, :]
     middle = 0.5 * (path[:, 1:] + path[:, :-1])
     share = ((np.arange(SUBSTEPS) + 0.5) / SUBSTEPS)[None, :, None]

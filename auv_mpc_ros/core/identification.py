@@ -23,12 +23,12 @@ speed; :func:`~auv_mpc_ros.core.identification_fit.identify` fits them
 """
 
 from dataclasses import dataclass
-from typing import Dict, Mapping, Tuple
+from typing import Dict, Mapping, Optional, Tuple
 
 import numpy as np
 from scipy.signal import savgol_filter
 
-from .greybox import Structure
+from .greybox import Structure, SUBSTEPS
 from .models import LinearModel
 from .vehicle import STATE_FIELDS
 
@@ -66,6 +66,9 @@ class Segment:
 
     ``states`` is the measured state (rows in time, columns :data:`STATE_FIELDS`),
     ``commands`` the command of the axis' actuator held over each sample.
+    ``actuator_path``, if measured (n x SUBSTEPS + 1), is the actuator position at the
+    sub-instants of each sample (real time over ROS: a command changes somewhere inside
+    a sample); without it the fit reconstructs the path from the fitted servo.
     """
 
     axis: str
@@ -73,6 +76,7 @@ class Segment:
     sample_time: float
     states: np.ndarray
     commands: np.ndarray
+    actuator_path: Optional[np.ndarray] = None
 
     def __post_init__(self):
         if self.axis not in STRUCTURES:
@@ -80,7 +84,11 @@ class Segment:
         if self.states.ndim != 2 or self.states.shape[1] != len(STATE_FIELDS) or \
                 self.commands.shape != (self.states.shape[0],):
             raise IdentificationError('segment needs states (n x 15) and n commands')
-        for name, values in (('state', self.states), ('command', self.commands)):
+        if self.actuator_path is not None and \
+                self.actuator_path.shape != (self.states.shape[0], SUBSTEPS + 1):
+            raise IdentificationError(f'segment needs an actuator path of n x {SUBSTEPS + 1}')
+        paths = () if self.actuator_path is None else (('actuator path', self.actuator_path),)
+        for name, values in (('state', self.states), ('command', self.commands)) + paths:
             bad = np.argwhere(~np.isfinite(values))
             if bad.size:
                 raise IdentificationError(

@@ -222,17 +222,23 @@ class Recording:
         count = phase.instants - phase.settle
         self.states = np.full((count, len(STATE_FIELDS)), np.nan)
         self.commands = np.full(count, np.nan)
+        self.actuator_path: Optional[np.ndarray] = None
 
-    def add(self, k: int, measured, command: float) -> None:
-        """Record instant ``k`` of the phase (settling instants are not kept)."""
+    def add(self, k: int, measured, command: float, path: Optional[np.ndarray] = None) -> None:
+        """Record instant ``k`` of the phase (settling instants are not kept), its fin path."""
         if k >= self.phase.settle:
             self.states[k - self.phase.settle] = measured.to_array()
             self.commands[k - self.phase.settle] = command
+            if path is not None:
+                if self.actuator_path is None:
+                    self.actuator_path = np.full((self.commands.size, path.size), np.nan)
+                self.actuator_path[k - self.phase.settle] = path
 
     def segment(self, length: Optional[int] = None) -> Segment:
         """Return the phase's :class:`Segment` of the first ``length`` recorded instants."""
+        path = None if self.actuator_path is None else self.actuator_path[:length]
         return Segment(self.phase.axis, self.phase.speed, self.period, self.states[:length],
-                       self.commands[:length])
+                       self.commands[:length], path)
 
 
 def required_columns(axes: Sequence[str] = AXES) -> List[str]:

@@ -141,9 +141,9 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings())
                 f'moves {held:.2g} in the last {settings.holdout:.0%} of the record, '
                 f'{fitted:.2g} before; excite the whole record (auv_mpc_identify without --csv '
                 'flies an experiment)')
-        records.append((data, segment.commands, split))
-    fit_data = np.vstack([data[:split + 1] for data, _, split in records])
-    fit_commands = np.concatenate([commands[:split + 1] for _, commands, split in records])
+        records.append((data, segment.commands, split, segment.actuator_path))
+    fit_data = np.vstack([data[:split + 1] for data, _, split, _ in records])
+    fit_commands = np.concatenate([commands[:split + 1] for _, commands, split, _ in records])
     _check_excitation(axis, structure, fit_data, fit_commands)
     n = structure.n
     if structure.measured_input:
@@ -172,12 +172,13 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings())
     theta = None
     for _ in range(settings.passes):
         fit_windows, held_windows = [], []
-        for data, commands, split in records:
+        for data, commands, split, path in records:
             if theta is not None:
                 data = _simulated_couplings(structure, theta, speed, sample_time, data,
                                             reconstruct_inputs(structure, data, commands, servo,
-                                                               sample_time), window, scale)
-            inputs = reconstruct_inputs(structure, data, commands, servo, sample_time)
+                                                               sample_time, path),
+                                            window, scale)
+            inputs = reconstruct_inputs(structure, data, commands, servo, sample_time, path)
             fit_windows.append(_Windows.cut(structure, data[:split + 1], inputs[:split],
                                             window))
             held_windows.append(_Windows.cut(structure, data[split:], inputs[split:], window))
@@ -282,10 +283,11 @@ def held_out_fit(fit: AxisFit, segments: Sequence[Segment],
         scale = _noise_levels(data[:, :structure.simulated])
         data = _simulated_couplings(structure, theta, fit.speed, segment.sample_time, data,
                                     reconstruct_inputs(structure, data, segment.commands, servo,
-                                                       segment.sample_time),
+                                                       segment.sample_time,
+                                                       segment.actuator_path),
                                     settings.window, scale)
         inputs = reconstruct_inputs(structure, data, segment.commands, servo,
-                                    segment.sample_time)
+                                    segment.sample_time, segment.actuator_path)
         windows.append(_Windows.cut(structure, data[split:], inputs[split:], settings.window))
     return _held_out_fit(structure, theta, fit.speed, segments[0].sample_time, windows,
                          scale)[0]

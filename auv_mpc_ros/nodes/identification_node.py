@@ -41,6 +41,7 @@ import time
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, SETPOINT_FIELDS
+from auv_mpc_ros.core.greybox import SUBSTEPS
 from auv_mpc_ros.core.identification import IdentificationError, Segment
 from auv_mpc_ros.core.identification_experiment import Envelope, Phase, Recording
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
@@ -276,12 +277,17 @@ class IdentificationExperiment(Node):
         sent_stamps = np.array([stamp for _, stamp, _ in sent])
         step = round(self.period * conversions.NANOSECONDS)
         grid = sent_stamps[0] + step * np.arange(len(sent))
-        grid = grid[grid <= stamps[-1]]
+        grid = grid[grid + step <= stamps[-1]]
         settle = recording.phase.settle
+        field = COMMAND_FIELDS[recording.phase.axis]
+        positions = np.array([getattr(state, field) for _, state in states])
+        sub = np.round(np.linspace(0.0, step, SUBSTEPS + 1)).astype(np.int64)
         for j, t in enumerate(grid):
             state = states[int(np.searchsorted(stamps, t, side='right')) - 1][1]
             value = sent[int(np.searchsorted(sent_stamps, t, side='right')) - 1][2]
-            recording.add(settle + j, state, value)
+            # The fin's measured path inside the sample (the plant publishes faster).
+            path = positions[np.searchsorted(stamps, t + sub, side='right') - 1]
+            recording.add(settle + j, state, value, path)
         return grid.size
 
 
