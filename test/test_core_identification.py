@@ -20,6 +20,7 @@ import math
 from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.greybox import SUBSTEPS
 from auv_mpc_ros.core.identification import IdentificationError, Segment, speed_model_params
 from auv_mpc_ros.core.identification_experiment import (
     Excitation, experiment_controllers, run_experiment, segments_from_csv)
@@ -29,6 +30,7 @@ from auv_mpc_ros.core.plotting import write_csv
 from auv_mpc_ros.core.remus100 import linearise
 from auv_mpc_ros.core.report import design_report
 from auv_mpc_ros.core.simulation import run_scenario
+from auv_mpc_ros.core.vehicle import STATE_FIELDS
 import numpy as np
 import pytest
 
@@ -113,6 +115,33 @@ def test_a_stiff_slow_vehicle_keeps_its_stable_fast_mode():
     poles = identify(segments)['depth'][1.0].poles
     true = np.sort_complex(linearise(make_plant(plant_params), 1.0)['depth'].eigenvalues())
     np.testing.assert_allclose(poles, true, atol=0.1)
+
+
+def test_a_measured_fin_path_drives_the_fit():
+    # Real time over ROS: the fin moves inside a sample as the commands arrive, and its
+    # measured path replaces the servo's.  Here the true path (the plant sub-stepped).
+    plant = make_plant(PARAMS['plant_simulator'])
+    positions = []
+    step = plant.step
+
+    def sub_stepped(commands, period):
+        for _ in range(SUBSTEPS):
+            step(commands, period / SUBSTEPS)
+            positions.append(plant.state.stern_plane)
+    plant.step = sub_stepped
+    autopilot = Autopilot.from_params(match_plant(experiment_controllers(PARAMS), 'remus100'))
+    segment, = run_experiment(plant, autopilot, [1.54], ('depth',))
+    moves = np.reshape(positions, (-1, SUBSTEPS))[-segment.commands.size:]
+    path = np.column_stack([segment.states[:, STATE_FIELDS.index('stern_plane')], moves])
+    fit = identify([replace(segment, actuator_path=path)])['depth'][1.54]
+    servo = identify([segment])['depth'][1.54]  # the fitted servo's path: the same here
+    np.testing.assert_allclose(fit.model.A, servo.model.A, rtol=0.05, atol=1e-9)
+    np.testing.assert_allclose(fit.model.B, servo.model.B, rtol=0.05)
+    # A wrong path (the fin a sample late) is seen: the fit is no longer the vehicle's.
+    late = identify([replace(segment, actuator_path=np.roll(path, 1, axis=0))])['depth'][1.54]
+    assert not np.allclose(late.model.B, servo.model.B, rtol=0.05)
+    with pytest.raises(IdentificationError, match='actuator path'):
+        replace(segment, actuator_path=path[:, :3])
 
 
 def test_bad_data_gives_one_clear_error(fin_fits):
