@@ -20,23 +20,26 @@ import math
 from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.identification import IdentificationError, identify, Segment
+from auv_mpc_ros.core.greybox import SUBSTEPS
+from auv_mpc_ros.core.identification import IdentificationError, Segment, speed_model_params
 from auv_mpc_ros.core.identification_experiment import (
-    Excitation, run_experiment, segments_from_csv)
+    Excitation, experiment_controllers, run_experiment, segments_from_csv)
+from auv_mpc_ros.core.identification_fit import identify
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.plotting import write_csv
 from auv_mpc_ros.core.remus100 import linearise
 from auv_mpc_ros.core.report import design_report
 from auv_mpc_ros.core.simulation import run_scenario
+from auv_mpc_ros.core.vehicle import STATE_FIELDS
 import numpy as np
 import pytest
 
 PARAMS = load_params()
 
 
-def _experiment(axes, duration=150.0, excitation=None):
+def _experiment(axes, duration=Excitation().duration, excitation=None):
     plant = make_plant(PARAMS['plant_simulator'])
-    autopilot = Autopilot.from_params(match_plant(PARAMS, 'remus100'))
+    autopilot = Autopilot.from_params(match_plant(experiment_controllers(PARAMS), 'remus100'))
     excitation = excitation or Excitation(duration=duration)
     return plant, run_experiment(plant, autopilot, [1.54], axes, excitation=excitation)
 
@@ -48,8 +51,19 @@ def fin_fits():
 
 
 def test_speed_fit_recovers_the_surge_model_and_thrust_lag():
-    _, segments = _experiment(('speed',), duration=200.0)
-    fit = identify(segments)['speed'][1.54]
+    plant = make_plant(PARAMS['plant_simulator'])
+    matched = match_plant(experiment_controllers(PARAMS), 'remus100')
+    thrust = (matched['speed_controller']['limits.input_min'],
+              matched['speed_controller']['limits.input_max'])
+    segments = run_experiment(plant, Autopilot.from_params(matched), [1.0, 1.54], ('speed',),
+                              {'speed': thrust}, Excitation(duration=200.0))
+    fits = identify(segments)['speed']
+    # The speed controller flies the drag, mass and the propeller lag identified.
+    overlay = speed_model_params(fits, 0.1)
+    assert overlay['model.drag_coefficient'] == pytest.approx(1.62, rel=0.03)
+    assert overlay['model.mass'] == pytest.approx(31.41, rel=0.03)
+    assert overlay['model.actuator_time_constant'] == pytest.approx(0.5, rel=0.05)
+    fit = fits[1.54]
     # remus100: u' = -2 X_uu U / (m - X_u') u + (1 - t_p) / (m - X_u') T, thrust lag 0.5 s.
     assert fit.model.A[0, 0] == pytest.approx(-2 * 1.62 * 1.54 / 31.41, rel=0.03)
     assert fit.model.B[0, 0] == pytest.approx(0.9 / 31.41, rel=0.03)
@@ -57,17 +71,77 @@ def test_speed_fit_recovers_the_surge_model_and_thrust_lag():
     assert fit.output_fit >= 95.0
 
 
-def test_fin_fits_predict_held_out_data_and_find_the_fin_gains(fin_fits):
+def test_fin_fits_recover_the_linearisation_and_predict_held_out_data(fin_fits):
     plant, _, fits = fin_fits
     linear = linearise(plant, 1.54)
     for axis in ('steering', 'depth'):
         fit = fits[axis][1.54]
-        assert fit.output_fit >= 95.0, (axis, fit.fit)
-        np.testing.assert_allclose(fit.model.B, linear[axis].B, rtol=0.1, atol=1e-9)
+        assert min(fit.fit.values()) >= 95.0, (axis, fit.fit)
+        # Every entry within 5 % (it was 17 % / 52 % off: the slew limit never fitted,
+        # the heel left out of the steering data, a set-point PRBS into the quadratic drag).
+        np.testing.assert_allclose(fit.model.A, linear[axis].A, rtol=0.05, atol=1e-9)
+        np.testing.assert_allclose(fit.model.B, linear[axis].B, rtol=0.05, atol=1e-9)
         assert fit.actuator_time_constant == pytest.approx(0.1, rel=0.1)  # the fin servo
+        assert fit.actuator_rate == pytest.approx(0.5, rel=0.1)  # and its slew limit
         assert set(fit.intervals) >= {'A[1,1]', 'B[2]'}
     # The depth model is unstable as remus100's (the Munk moment).
     assert max(fits['depth'][1.54].poles.real) > 0.0
+
+
+def test_with_sensor_noise_the_fit_stays_in_the_right_basin():
+    # From the one equation-error guess of noisy rates the fits went to 206 % (steering) and
+    # 2387 % (depth) off; the 95 % intervals of 200 s of noisy data are some 25-70 %.
+    noisy = {**PARAMS['plant_simulator'], **identify_cli.shipped_noise(PARAMS)}
+    params = {**PARAMS, 'plant_simulator': noisy}
+    segments = run_experiment(make_plant(noisy), Autopilot.from_params(
+        match_plant(experiment_controllers(params), 'remus100')), [1.54], ('steering', 'depth'))
+    linear = linearise(make_plant(PARAMS['plant_simulator']), 1.54)
+    for axis, fit in identify(segments).items():
+        np.testing.assert_allclose(fit[1.54].model.A, linear[axis].A, rtol=0.4, atol=1e-9)
+        np.testing.assert_allclose(fit[1.54].model.B, linear[axis].B, rtol=0.4, atol=1e-9)
+
+
+def test_a_stiff_slow_vehicle_keeps_its_stable_fast_mode():
+    # hydrodynamic_scale 1.5 at 1 m/s: from one equation-error guess the fit settled on a
+    # pole at +2.9 1/s for the true -1.32 (the windows' initial states hid it) and the MPC
+    # built on it flew the survey to 56 deg of pitch.
+    plant_params = {**PARAMS['plant_simulator'], 'hydrodynamic_scale': 1.5}
+    params = {**PARAMS, 'plant_simulator': plant_params}
+    matched = match_plant(experiment_controllers(params), 'remus100')
+    fins = (matched['depth_controller']['limits.input_min'],
+            matched['depth_controller']['limits.input_max'])
+    segments = run_experiment(make_plant(plant_params), Autopilot.from_params(matched), [1.0],
+                              ('depth',), {'depth': fins})
+    poles = identify(segments)['depth'][1.0].poles
+    true = np.sort_complex(linearise(make_plant(plant_params), 1.0)['depth'].eigenvalues())
+    np.testing.assert_allclose(poles, true, atol=0.1)
+
+
+def test_a_measured_fin_path_drives_the_fit():
+    # Real time over ROS: the fin moves inside a sample as the commands arrive, and its
+    # measured path replaces the servo's.  Here the true path (the plant sub-stepped).
+    plant = make_plant(PARAMS['plant_simulator'])
+    positions = []
+    step = plant.step
+
+    def sub_stepped(commands, period):
+        for _ in range(SUBSTEPS):
+            step(commands, period / SUBSTEPS)
+            positions.append(plant.state.stern_plane)
+    plant.step = sub_stepped
+    autopilot = Autopilot.from_params(match_plant(experiment_controllers(PARAMS), 'remus100'))
+    segment, = run_experiment(plant, autopilot, [1.54], ('depth',))
+    moves = np.reshape(positions, (-1, SUBSTEPS))[-segment.commands.size:]
+    path = np.column_stack([segment.states[:, STATE_FIELDS.index('stern_plane')], moves])
+    fit = identify([replace(segment, actuator_path=path)])['depth'][1.54]
+    servo = identify([segment])['depth'][1.54]  # the fitted servo's path: the same here
+    np.testing.assert_allclose(fit.model.A, servo.model.A, rtol=0.05, atol=1e-9)
+    np.testing.assert_allclose(fit.model.B, servo.model.B, rtol=0.05)
+    # A wrong path (the fin a sample late) is seen: the fit is no longer the vehicle's.
+    late = identify([replace(segment, actuator_path=np.roll(path, 1, axis=0))])['depth'][1.54]
+    assert not np.allclose(late.model.B, servo.model.B, rtol=0.05)
+    with pytest.raises(IdentificationError, match='actuator path'):
+        replace(segment, actuator_path=path[:, :3])
 
 
 def test_bad_data_gives_one_clear_error(fin_fits):
@@ -141,7 +215,7 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
     steady = write_csv(run_scenario('paper-heading-step'), tmp_path / 'trajectory.csv')
     assert identify_cli.main(['--csv', str(steady), '--axes', 'steering', '--out',
                               str(out)]) == 1
-    assert 'does not predict the held-out data' in capsys.readouterr().err
+    assert 'no excitation in the held-out steering data' in capsys.readouterr().err
     assert not out.exists()
     assert identify_cli.main(['--csv', str(tmp_path / 'missing.csv'), '--out', str(out)]) == 1
     error = capsys.readouterr().err
