@@ -25,7 +25,7 @@ two halves of one instant (equal stamps) make a state.
 
 from dataclasses import replace
 import time
-from typing import Callable, Mapping, Optional, Tuple
+from typing import Callable, Dict, Mapping, Optional, Union
 
 from auv_mpc_ros.core.state_integrity import NANOSECONDS, PlausibilityBounds, StampGate, \
     StampRules, Verdict
@@ -37,6 +37,20 @@ from sensor_msgs.msg import JointState
 
 _WARN_PERIOD = 5.0  # s between repeated warnings
 _TOPICS = (qos.ODOM_TOPIC, qos.ACTUATORS_TOPIC)
+
+
+def _odometry_part(message: Odometry) -> VehicleState:
+    conversions.check_frames(message)
+    return conversions.odometry_to_state(message)
+
+
+def _actuator_part(message: JointState) -> VehicleState:
+    rudder, stern_plane, thrust = conversions.actuator_values(message)
+    return VehicleState(rudder=rudder, stern_plane=stern_plane, thrust=thrust)
+
+
+#: The half of a state each topic carries, from its message (ValueError if it cannot).
+_PARTS = {qos.ODOM_TOPIC: _odometry_part, qos.ACTUATORS_TOPIC: _actuator_part}
 
 
 class StateInput:
@@ -65,10 +79,11 @@ class StateInput:
         self.problem = ''
         #: Steady seconds of the first state (None: none yet).
         self.first_state_steady: Optional[float] = None
-        self._odom: Optional[VehicleState] = None
+        #: The newest accepted half of a state per topic (the actuators' fields only, or
+        #: the odometry's with the actuators at zero).
+        self._parts: Dict[str, Optional[VehicleState]] = dict.fromkeys(_TOPICS)
         self._stamps = dict.fromkeys(_TOPICS, -1)
         self._arrivals = dict.fromkeys(_TOPICS, 0)
-        self._actuators: Tuple[float, float, float] = (0.0, 0.0, 0.0)
         self._gates = {}
         self.configure(params)
         node.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
@@ -104,48 +119,38 @@ class StateInput:
             return False
         for gate in self._gates.values():
             gate.restarted(None, steady)
-        self.state = self._odom = None
+        self.state = None
+        self._parts = dict.fromkeys(_TOPICS)
         self._stamps = dict.fromkeys(_TOPICS, -1)
         self.stamp = 0
         self._restarted(f'clock went back by {seconds:.3f} s')
         return True
 
     def _on_actuators(self, message: JointState) -> None:
-        stamp = conversions.nanoseconds(message.header.stamp)
-        if self.lockstep and stamp == self._gates[qos.ACTUATORS_TOPIC].newest:
-            self._on_state()  # a repeat of the instant the plant is waiting on
-            return
-        try:
-            values = conversions.actuator_values(message)
-            rudder, stern_plane, thrust = values
-            self._check_plausible(VehicleState(rudder=rudder, stern_plane=stern_plane,
-                                               thrust=thrust))
-        except ValueError as error:
-            self._reject(qos.ACTUATORS_TOPIC, error)
-            return
-        if self._admit(qos.ACTUATORS_TOPIC, stamp) is not None:
-            self._actuators = values
-            self._join()
+        self._take(qos.ACTUATORS_TOPIC, message)
 
     def _on_odom(self, message: Odometry) -> None:
+        self._take(qos.ODOM_TOPIC, message)
+
+    def _take(self, topic: str, message: Union[Odometry, JointState]) -> None:
+        """Check one half of a state (``topic``'s message) and join it to the other."""
         stamp = conversions.nanoseconds(message.header.stamp)
-        if self.lockstep and stamp == self._gates[qos.ODOM_TOPIC].newest:
+        if self.lockstep and stamp == self._gates[topic].newest:
             self._on_state()  # a repeat of the instant the plant is waiting on
             return
         try:
-            conversions.check_frames(message)
-            state = conversions.odometry_to_state(message)
-            self._check_plausible(state)
+            part = _PARTS[topic](message)
+            self._check_plausible(part)
         except ValueError as error:
-            self._reject(qos.ODOM_TOPIC, error)
+            self._reject(topic, error)
             return
-        verdict = self._admit(qos.ODOM_TOPIC, stamp)
+        verdict = self._admit(topic, stamp)
         if verdict is None:
             return
-        if verdict is Verdict.RESTART:
+        if verdict is Verdict.RESTART and topic == qos.ODOM_TOPIC:  # the state's own time
             self._restarted(f'state time went back from {self.stamp / NANOSECONDS:.3f} s '
                             f'to {stamp / NANOSECONDS:.3f} s and stayed there')
-        self._odom = state
+        self._parts[topic] = part
         self._join()
 
     def _check_plausible(self, state: VehicleState) -> None:
@@ -174,14 +179,15 @@ class StateInput:
         return None
 
     def _join(self) -> None:
-        odom_stamp, actuator_stamp = (self._stamps[topic] for topic in _TOPICS)
-        if self._odom is None or actuator_stamp < 0:
+        odom, actuators = (self._parts[topic] for topic in _TOPICS)
+        if odom is None or actuators is None:
             return  # a state needs both halves
+        odom_stamp, actuator_stamp = (self._stamps[topic] for topic in _TOPICS)
         if self.lockstep and odom_stamp != actuator_stamp:
             return  # wait for the other half of the instant
-        rudder, stern_plane, thrust = self._actuators
         self.problem = ''
-        self.state = replace(self._odom, rudder=rudder, stern_plane=stern_plane, thrust=thrust)
+        self.state = replace(odom, rudder=actuators.rudder, stern_plane=actuators.stern_plane,
+                             thrust=actuators.thrust)
         if self.first_state_steady is None:
             self.first_state_steady = time.monotonic()
         self.stamp = odom_stamp
