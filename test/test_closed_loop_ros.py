@@ -19,6 +19,7 @@ In-process runs use one executor and lockstep sim time (:func:`launcher.fly`);
 the launcher runs as a subprocess for the multi-process mode and for Ctrl-C.
 """
 
+from dataclasses import replace
 import itertools
 import math
 import os
@@ -31,13 +32,17 @@ import time
 
 from auv_mpc_ros import launcher
 from auv_mpc_ros.core.config import default_params_file
+from auv_mpc_ros.core.controller import StepResult, StepStatus
 from auv_mpc_ros.core.scenarios import load_scenario
 from auv_mpc_ros.core.simulation import run_scenario
-from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS
+from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS, VehicleState
 from auv_mpc_ros.launcher import cli
+from auv_mpc_ros.launcher.mission import Mission
 from auv_mpc_ros.launcher.processes import child_command, child_params_file
 from auv_mpc_ros.launcher.run import Run
+from auv_mpc_ros.nodes import conversions
 from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
+from auv_mpc_ros.nodes.step_result import step_message
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
@@ -317,3 +322,29 @@ def test_results_go_on_the_step_topics_and_diagnostics_at_about_1_hz():
     assert all(len(m.data) == 7 for m in steps)
     # Three controllers at about 1 Hz of wall time (and one at each change of level).
     assert len(statuses) <= 3 * (wall + 1.5) + 9, (len(statuses), wall)
+
+
+def test_a_row_opens_with_the_setpoint_a_controller_reported_flying():
+    # In real time a row opens on the odometry and its step results come after: the set
+    # point flown from another publisher (8 m, the mission sent 5 m) must show in the new
+    # row, whatever the phase of the controllers' timers (the status line showed 5 m).
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    try:
+        scenario = launcher.held_scenario(START, replace(START, depth=5.0), 10.0)
+        mission = Mission(scenario, 0.2, 8, lockstep=False, from_topics=True,
+                          namespace=namespace(), context=context)
+        try:
+            for k in range(3):
+                stamp = conversions.time_message(k * 200_000_000)
+                mission._on_odom(conversions.state_to_odometry(VehicleState(), stamp))
+                mission._on_actuators(conversions.actuators_message(VehicleState(), stamp))
+                if k == 0:
+                    mission._on_step(2, step_message(0, StepResult(0.0, StepStatus.CONSTRAINED),
+                                                     8.0))
+            assert mission.rows == 3
+            assert mission.latest()[2].tolist() == [START.speed, START.heading, 8.0]
+        finally:
+            mission.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)

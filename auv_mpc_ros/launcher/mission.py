@@ -40,9 +40,13 @@ from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from auv_mpc_ros.nodes.step_result import step_values
 from nav_msgs.msg import Odometry
 import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
+
+#: Steady seconds between two looks at the set points' readers before the state subscriptions.
+_READERS_POLL = 0.01
 
 
 def held_scenario(initial: Setpoints, setpoints: Setpoints, duration: float) -> Scenario:
@@ -86,11 +90,15 @@ class Mission(Node):
     :param capacity: rows to preallocate (grows by doubling for open-ended runs).
     :param lockstep: the plant runs in lockstep (one odom per instant).
     :param from_topics: log from the topics instead of :meth:`on_instant`.
+    :param setpoint_readers: in lockstep from the topics, the readers each set-point
+        publisher waits for before the mission subscribes to the plant's state: the
+        plant (waiting for its ``lockstep_subscribers``) starts once the controllers
+        of the other processes have their first set points (discovery can take seconds).
     """
 
     def __init__(self, scenario: Scenario, control_period: float, capacity: int,
                  lockstep: bool = True, from_topics: bool = False,
-                 namespace: str = qos.NAMESPACE, **kwargs):
+                 namespace: str = qos.NAMESPACE, setpoint_readers: int = 0, **kwargs):
         """Create the set-point publishers, the log and, if ``from_topics``, the subscriptions."""
         super().__init__('mission', namespace=namespace, start_parameter_services=False,
                          **kwargs)
@@ -101,6 +109,10 @@ class Mission(Node):
             axis: self.create_publisher(Float64, qos.SETPOINT_TOPICS[axis], qos.SETPOINT_QOS)
             for axis in AXES}
         self._published: Optional[Setpoints] = None
+        #: The set point in force per axis, as a new row starts with it: the newest this
+        #: mission published or, in real time, a controller reported flying (from another
+        #: publisher too; a row's own step results may come after the row opened).
+        self._in_force = np.full(len(AXES), math.nan)
         # Rows never seen (a lagging subscriber loses samples) stay NaN.
         self._log = empty_log(capacity)
         self._answered = np.zeros((capacity, len(AXES)), dtype=bool)
@@ -115,9 +127,6 @@ class Mission(Node):
         self._odom_by_stamp: Dict[int, np.ndarray] = {}
         self._actuators_by_stamp: Dict[int, tuple] = {}
         if from_topics:
-            self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom, qos.LOG_QOS)
-            self.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
-                                     qos.LOG_QOS)
             for j, axis in enumerate(AXES):
                 if not lockstep:
                     self.create_subscription(
@@ -126,6 +135,23 @@ class Mission(Node):
                 self.create_subscription(Float64MultiArray, qos.STEP_TOPICS[axis],
                                          functools.partial(self._on_step, j), qos.LOG_QOS)
         self.publish_setpoints(0.0)
+        self._setpoint_readers = setpoint_readers if lockstep else 0
+        self._state_timer = None
+        if from_topics and not self._subscribe_state():
+            self._state_timer = self.create_timer(_READERS_POLL, self._subscribe_state,
+                                                  clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _subscribe_state(self) -> bool:
+        """Subscribe to odom and actuators once the set points have their readers."""
+        if any(publisher.get_subscription_count() < self._setpoint_readers
+               for publisher in self._setpoint_publishers.values()):
+            return False
+        if self._state_timer is not None:
+            self._state_timer.cancel()
+        self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom, qos.LOG_QOS)
+        self.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
+                                 qos.LOG_QOS)
+        return True
 
     def publish_setpoints(self, t: float) -> None:
         """Publish the scheduled set points of ``t`` (s) that changed; never back in time."""
@@ -137,6 +163,7 @@ class Mission(Node):
             value = getattr(setpoints, name)
             if self._published is None or getattr(self._published, name) != value:
                 self._setpoint_publishers[qos.SETPOINT_AXES[name]].publish(Float64(data=value))
+                self._in_force[SETPOINT_NAMES.index(name)] = value
         self._published = setpoints
 
     def on_instant(self, plant: PlantSimulator, controllers: Sequence[ControllerNode],
@@ -181,8 +208,7 @@ class Mission(Node):
         self._time[row] = row * self.control_period if t is None else t
         if self._first_row_wall is None:
             self._first_row_wall = time.monotonic()
-        self._log['setpoints'][row] = [getattr(self._published, name)
-                                       for name in SETPOINT_NAMES]
+        self._log['setpoints'][row] = self._in_force
         self.rows = max(self.rows, row + 1)
         return row
 
@@ -264,6 +290,8 @@ class Mission(Node):
         # (e.g. auv_mpc_setpoint), not just the one this mission sent.
         if math.isfinite(values['setpoint']):
             self._log['setpoints'][row, j] = values['setpoint']
+            if not self.lockstep:
+                self._in_force[j] = values['setpoint']
         if self.lockstep:  # the command of the instant, exactly
             self._log['commands'][row, j] = result.input
             answered = self._answered[row]
