@@ -16,7 +16,8 @@
                                  # instant before it advances with the held ones
     lockstep_axes: [speed, steering, depth]  # controllers the plant waits for
     lockstep_subscribers: 0      # odom readers to wait for before the first instant (the
-                                 # launcher's --processes: its mission and the controllers)
+                                 # launcher's --processes: its mission and the controllers),
+                                 # then also a publisher on each lockstep axis's command
     plant: remus100              # linear (the paper's decoupled models) | remus100 (6-DOF)
     integration_step: 0.01       # s, fixed-step RK4 (remus100) / exact ZOH step (linear)
     publish_rate: 50.0           # Hz, odom in real-time mode

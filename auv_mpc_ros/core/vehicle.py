@@ -22,7 +22,7 @@ heading ``yaw`` positive clockwise from north, pitch positive nose-up, depth
 :mod:`auv_mpc_ros.core.frames`, never here.
 """
 
-from dataclasses import astuple, dataclass, fields
+from dataclasses import dataclass, fields
 from typing import Protocol
 
 import numpy as np
@@ -56,7 +56,8 @@ class VehicleState:
 
     def to_array(self) -> np.ndarray:
         """State as a float array in the field order of :data:`STATE_FIELDS`."""
-        return np.array(astuple(self), dtype=float)
+        # Not dataclasses.astuple: it deep-copies every field (a tenth of a lockstep step).
+        return np.array([getattr(self, name) for name in STATE_FIELDS], dtype=float)
 
     @classmethod
     def from_array(cls, values) -> 'VehicleState':
@@ -69,7 +70,7 @@ class VehicleState:
 
     def is_finite(self) -> bool:
         """Tell whether every field is a finite number."""
-        return bool(np.all(np.isfinite(astuple(self))))
+        return bool(np.all(np.isfinite(self.to_array())))
 
 
 #: Field names of :class:`VehicleState`, in array order.

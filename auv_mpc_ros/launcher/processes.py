@@ -36,7 +36,7 @@ from auv_mpc_ros.launcher.run import Run, spin
 from auv_mpc_ros.launcher.survey import add_guidance
 from auv_mpc_ros.nodes.params import LAUNCHER_PID_ENV, PLANT_NODE
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 import yaml
 
@@ -63,9 +63,10 @@ def child_params_file(run: Run, folder: Path) -> Path:
     overrides = node_overrides(run.scenario, run.args.sim_time, run.params_file, run.plant,
                                run.args.namespace)
     document = {}
-    # The plant starts the lockstep once the controllers, the mission (and a recorder) read.
+    # The plant starts the lockstep once the controllers, the mission (and a recorder, the
+    # guidance) read.
     overrides[PLANT_NODE].append(Parameter('lockstep_subscribers', value=len(AXES) + 1 + (
-        run.args.bag is not None)))
+        run.args.bag is not None) + (run.survey is not None)))
     for name in CHILD_COMMANDS:
         values = resolve(sections, full_name(name, run.args.namespace))
         values.update((p.name, p.value) for p in overrides[name])
@@ -104,12 +105,14 @@ def stop_children(children: Sequence[subprocess.Popen]) -> None:
 
 def run_processes(run: Run, context: Context) -> float:
     """Run the four nodes as child processes, the mission here; return the wall time (s)."""
+    recorder = run.recorder(context)
+    # Per set-point topic: each controller's two subscriptions, and the recorder's.
     mission = Mission(run.scenario, run.period, run.capacity, run.args.sim_time,
-                      from_topics=True, namespace=run.args.namespace, context=context)
-    executor = SingleThreadedExecutor(context=context)
+                      from_topics=True, namespace=run.args.namespace,
+                      setpoint_readers=2 + (recorder is not None), context=context)
+    executor = EventsExecutor(context=context)
     executor.add_node(mission)
     nodes = {'mission': mission}
-    recorder = run.recorder(context)
     if recorder is not None:
         executor.add_node(recorder)
     children: List[subprocess.Popen] = []

@@ -21,6 +21,7 @@ multi-process (:mod:`~auv_mpc_ros.launcher.processes`) modes.
 """
 
 import argparse
+import gc
 import math
 from pathlib import Path
 import sys
@@ -179,6 +180,7 @@ class Run:
 def spin(run: Run, executor: Executor, mission: Mission,
          plant: Optional[PlantSimulator] = None) -> float:
     """Spin until the run is done (or the plant stops); return the wall time (s)."""
+    gc.freeze()  # the nodes and modules live for the run: no collector scans them
     start = time.monotonic()
     while (rclpy.ok(context=mission.context) and not (plant is not None and plant.stopped)
            and not run.done(mission, time.monotonic() - start)):

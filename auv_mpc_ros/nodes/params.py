@@ -24,6 +24,7 @@ Also here: the helpers that run the nodes (:func:`run_node`, :func:`spin_until`,
 
 import ctypes
 from dataclasses import dataclass, replace
+import gc
 import math
 import os
 from pathlib import Path
@@ -45,7 +46,8 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 import rclpy
 from rclpy.exceptions import InvalidNamespaceException, InvalidNodeNameException, \
     InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.executors import Executor
+from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -161,7 +163,8 @@ PLANT_SPECS: Dict[str, ParamSpec] = {
     'lockstep_timeout': _ro(float, 'lockstep: wall time to wait for the commands of an '
                             'instant before advancing without them (s)', 0.01, 3600.0),
     'lockstep_subscribers': _ro(int, 'lockstep: odom subscriptions to wait for before the '
-                                'first instant', 0, 1000),
+                                'first instant (any: also a publisher on each lockstep '
+                                "axis's command topic)", 0, 1000),
     'lockstep_axes': _ro(list, 'lockstep: axes whose command the plant waits for at each '
                          'instant (speed, steering, depth)'),
     'command_stale_periods': ParamSpec(float, 'control periods without a command on an '
@@ -550,7 +553,9 @@ def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
 
     The Jazzy pattern (``rclpy.init``, spin, destroy, ``try_shutdown``), plus
     one line on stderr and exit code 1 when the ROS arguments (params file,
-    remapping, namespace) or a parameter are invalid.  The signals only set a
+    remapping, namespace) or a parameter are invalid.  The node spins on rclpy's
+    EventsExecutor (a lockstep step across processes costs half the CPU of the
+    SingleThreadedExecutor's wait-set rebuilding).  The signals only set a
     flag that the spin loop polls: rclpy's default handler would raise
     KeyboardInterrupt wherever the interpreter happens to be (in a callback,
     or in a garbage-collected rclpy Task's ``__del__``, which prints
@@ -565,9 +570,10 @@ def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
     try:
         check_ros_arguments(args)
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-        executor = SingleThreadedExecutor()
         node = factory()
+        executor = EventsExecutor()
         executor.add_node(node)
+        gc.freeze()  # the start-up objects live as long as the node: no collector scans them
         while not stop and rclpy.ok():
             executor.spin_once(timeout_sec=_STOP_POLL)
     except (OSError, ValueError, _rclpy.RCLError, InvalidNamespaceException,

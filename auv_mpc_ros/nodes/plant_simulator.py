@@ -37,6 +37,7 @@ vehicle in its own failsafe (``vehicle_failsafe.*``: thrust zero, fins to the
 rise position) with an ERROR status, until every actuator is commanded again.
 """
 
+import copy
 from dataclasses import replace
 import functools
 import math
@@ -129,6 +130,9 @@ class PlantSimulator(Node):
         #: Commands held by the actuators: the initial actuator positions until a command comes.
         self.commands = Commands(thrust=state.thrust, rudder=state.rudder,
                                  stern_plane=state.stern_plane)
+        # The first step of a plant loads its compiled integrator (numba's cache, some
+        # 0.3 s): a spare copy takes that step now, at start-up, not the first instant.
+        copy.deepcopy(self.plant).step(self.commands, self.control_period)
         #: Non-finite commands ignored, and out-of-range ones saturated, since the start.
         self.rejected_commands = 0
         self.saturated_commands = 0
@@ -287,7 +291,8 @@ class PlantSimulator(Node):
 
     def _send_instant(self) -> None:
         clock, odom, actuators = self._instant_messages
-        self._clock_publisher.publish(clock)
+        if self._clock_publisher.get_subscription_count():  # volatile: none, nobody misses it
+            self._clock_publisher.publish(clock)
         self._odom_publisher.publish(odom)
         self._actuator_publisher.publish(actuators)
         self._last_sent = time.monotonic()
@@ -311,8 +316,8 @@ class PlantSimulator(Node):
     def _on_watchdog(self) -> None:
         if not self._started:
             # The first instant waits for the first tick, after the hooks have been added,
-            # and for lockstep_subscribers readers of odom (a logger in another process).
-            if self._odom_publisher.get_subscription_count() < self.params['lockstep_subscribers']:
+            # and for the nodes of the other processes to be connected (discovery).
+            if not self._connected():
                 return
             self._started = True
             self._start_instant()
@@ -336,6 +341,20 @@ class PlantSimulator(Node):
                 throttle_duration_sec=_WARN_PERIOD)
         if now - self._last_sent >= self.tick:
             self._send_instant()
+
+    def _connected(self) -> bool:
+        """
+        Return True once ``lockstep_subscribers`` readers of odom are there.
+
+        With any to wait for, the controllers are in other processes: also a
+        publisher on the command topic of each of ``lockstep_axes``.
+        """
+        wanted = self.params['lockstep_subscribers']
+        if wanted == 0:
+            return True
+        return (self._odom_publisher.get_subscription_count() >= wanted
+                and all(self.count_publishers(self.resolve_topic_name(qos.COMMAND_TOPICS[axis]))
+                        for axis in self.params['lockstep_axes']))
 
     def _on_command(self, axis: str, message: Float64) -> None:
         value = message.data
