@@ -122,6 +122,7 @@ class Mission(Node):
         self.complete = 0       # rows fully logged
         self.final_state: Optional[np.ndarray] = None
         self._first_row_wall: Optional[float] = None
+        self._end_wall: Optional[float] = None
         self._odom_stamp = -1
         self._first_stamp: Optional[int] = None
         self._odom_by_stamp: Dict[int, np.ndarray] = {}
@@ -155,8 +156,8 @@ class Mission(Node):
 
     def publish_setpoints(self, t: float) -> None:
         """Publish the scheduled set points of ``t`` (s) that changed; never back in time."""
-        if t < self._published_time:
-            return
+        if t <= self._published_time:
+            return  # sampled already (in lockstep twice per instant: on results and on state)
         self._published_time = t
         setpoints = self.scenario.schedule.at(t)
         for name in SETPOINT_NAMES:
@@ -299,9 +300,19 @@ class Mission(Node):
             if answered.all():  # the plant is about to start t_(k+1)
                 self.publish_setpoints((row + 1) * self.control_period)
 
+    def mark_end(self) -> None:
+        """End the flight (the launcher stops spinning): :meth:`flown_wall_time` stops."""
+        self._end_wall = time.monotonic()
+
     def flown_wall_time(self) -> float:
-        """Return the wall seconds since the first row (0 before it): the run without start-up."""
-        return 0.0 if self._first_row_wall is None else time.monotonic() - self._first_row_wall
+        """
+        Return the wall seconds from the first row (0 before it) to :meth:`mark_end` (or now).
+
+        The run without its start-up and without its shutdown (child processes ending).
+        """
+        if self._first_row_wall is None:
+            return 0.0
+        return (self._end_wall or time.monotonic()) - self._first_row_wall
 
     def latest(self) -> Optional[Tuple[float, np.ndarray, np.ndarray]]:
         """Return (time s, measured state, set points) of the newest row, None before the first."""

@@ -188,5 +188,6 @@ def spin(run: Run, executor: Executor, mission: Mission,
         if not run.args.sim_time:
             mission.publish_setpoints(time.monotonic() - start)
         run.status(mission)
+    mission.mark_end()
     run.status(mission, force=True)
     return time.monotonic() - start
