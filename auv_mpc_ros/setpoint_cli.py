@@ -32,7 +32,7 @@ from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.setpoint_range import check_setpoints
 from auv_mpc_ros.entry_points import INTERRUPTED
 from auv_mpc_ros.nodes import qos
-from auv_mpc_ros.nodes.params import check_ros_arguments, error_line, spin_until
+from auv_mpc_ros.nodes.node_process import check_ros_arguments, error_line, spin_until
 import rclpy
 from rclpy.context import Context
 from rclpy.duration import Duration

@@ -46,7 +46,7 @@ def ros(request):
     import rclpy  # only once the environment above is set
     from rclpy.executors import SingleThreadedExecutor
 
-    from auv_mpc_ros.nodes.params import spin_until
+    from auv_mpc_ros.nodes.node_process import spin_until
 
     context = rclpy.context.Context()
     rclpy.init(context=context)

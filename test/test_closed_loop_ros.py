@@ -41,7 +41,8 @@ from auv_mpc_ros.launcher.mission import Mission
 from auv_mpc_ros.launcher.processes import child_command, child_params_file
 from auv_mpc_ros.launcher.run import Run
 from auv_mpc_ros.nodes import conversions
-from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
+from auv_mpc_ros.nodes.node_process import spin_until
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from auv_mpc_ros.nodes.step_result import step_message
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np

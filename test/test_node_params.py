@@ -16,14 +16,18 @@
 
 import itertools
 import os
+from pathlib import Path
 import subprocess
 import sys
 
 from auv_mpc_ros.core.autopilot import AXES, node_name
-from auv_mpc_ros.core.config import default_params_file, load_params
+from auv_mpc_ros.core.config import default_params_file, load_params, ROS_PARAMETERS
+from auv_mpc_ros.core.guide import GUIDANCE_NODE
 from auv_mpc_ros.nodes.controller_node import ControllerNode
-from auv_mpc_ros.nodes.params import describe, node_specs, ParameterError, params_files, \
-    PLANT_NODE
+from auv_mpc_ros.nodes.node_process import params_files
+from auv_mpc_ros.nodes.param_schema import describe, load_schema, NODE_SECTIONS, node_specs, \
+    PLANT_NODE, SCHEMA_FILE_NAME
+from auv_mpc_ros.nodes.params import ParameterError
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 import pytest
 import rclpy
@@ -58,7 +62,7 @@ NODES = [PLANT_NODE] + [node_name(axis) for axis in AXES]
 
 def test_table_covers_the_params_file():
     params = load_params()
-    for node in NODES:
+    for node in NODES + [GUIDANCE_NODE]:
         specs = node_specs(node)
         assert set(specs) <= set(params[node]), node
         for name, value in params[node].items():
@@ -69,6 +73,35 @@ def test_table_covers_the_params_file():
                 assert spec.low <= value <= spec.high, (node, name, value)
 
 
+def test_every_schema_entry_describes_a_shipped_parameter():
+    # One home per parameter: no description of a parameter the params file does not have
+    # (the families and the optional controller parameters may be absent).
+    params = load_params()
+    schema = load_schema(Path(default_params_file()).parent / SCHEMA_FILE_NAME)
+    assert schema == load_schema()  # the installed schema is the source one
+    for node, sections in NODE_SECTIONS.items():
+        for section in sections:
+            missing = set(schema[section]) - set(params[node])
+            assert not missing, (node, section, missing)
+
+
+@pytest.mark.parametrize('entry, message', [
+    ({'type': 'double', 'description': 'x'}, 'needs a type'),
+    ({'type': 'float'}, 'needs a type'),
+    ({'type': 'float', 'description': 'x', 'unit': 'm'}, 'needs a type'),
+    ({'type': 'str', 'range': [0, 1], 'description': 'x'}, 'range'),
+    ({'type': 'float', 'range': [2.0, 1.0], 'description': 'x'}, 'range'),
+])
+def test_a_malformed_schema_entry_is_named(tmp_path, entry, message):
+    schema = yaml.safe_load((Path(default_params_file()).parent / SCHEMA_FILE_NAME).read_text())
+    schema['guidance']['lookahead'] = entry
+    path = tmp_path / SCHEMA_FILE_NAME
+    path.write_text(yaml.safe_dump(schema))
+    with pytest.raises(ValueError, match=f"{SCHEMA_FILE_NAME}: schema entry 'lookahead'.*"
+                                         f'{message}'):
+        load_schema(path)
+
+
 @pytest.mark.parametrize('name', NODES)
 def test_shipped_params_file_loads(context, name):
     path = default_params_file()
@@ -77,6 +110,8 @@ def test_shipped_params_file_loads(context, name):
         expected = load_params()[name]
         for key, value in expected.items():
             assert node.get_parameter(key).value == value, key
+        declared = {p for p in node._parameters if p not in ROS_PARAMETERS}
+        assert declared == set(expected)  # the params file's parameters, no more
         descriptor = node.describe_parameter('limits.input_max' if name != PLANT_NODE
                                              else 'integration_step')
         assert descriptor.description

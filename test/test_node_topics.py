@@ -24,7 +24,7 @@ from auv_mpc_ros.core.plants import initial_state, make_plant
 from auv_mpc_ros.core.vehicle import Commands, VehicleState
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
-from auv_mpc_ros.nodes.params import PLANT_NODE
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from auv_mpc_ros.setpoint_cli import main as setpoint_main
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus

@@ -38,7 +38,8 @@ from auv_mpc_ros.launcher.composition import EXECUTORS, run_in_process
 from auv_mpc_ros.launcher.processes import run_processes
 from auv_mpc_ros.launcher.run import Run
 from auv_mpc_ros.nodes import qos
-from auv_mpc_ros.nodes.params import check_ros_arguments, error_line, ParameterError
+from auv_mpc_ros.nodes.node_process import check_ros_arguments, error_line
+from auv_mpc_ros.nodes.params import ParameterError
 import rclpy
 from rclpy.context import Context
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy

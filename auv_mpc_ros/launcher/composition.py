@@ -36,7 +36,8 @@ from auv_mpc_ros.launcher.run import Run, spin
 from auv_mpc_ros.launcher.survey import add_guidance
 from auv_mpc_ros.nodes import qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
-from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
+from auv_mpc_ros.nodes.node_process import spin_until
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from rclpy.context import Context
 from rclpy.executors import Executor, SingleThreadedExecutor

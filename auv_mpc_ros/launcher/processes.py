@@ -34,7 +34,8 @@ from auv_mpc_ros.launcher.composition import node_overrides
 from auv_mpc_ros.launcher.mission import Mission
 from auv_mpc_ros.launcher.run import Run, spin
 from auv_mpc_ros.launcher.survey import add_guidance
-from auv_mpc_ros.nodes.params import LAUNCHER_PID_ENV, PLANT_NODE
+from auv_mpc_ros.nodes.node_process import LAUNCHER_PID_ENV
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from rclpy.context import Context
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter

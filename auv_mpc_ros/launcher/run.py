@@ -41,7 +41,7 @@ from auv_mpc_ros.core.simulation import control_steps
 from auv_mpc_ros.core.vehicle import Setpoints
 from auv_mpc_ros.launcher.mission import held_scenario, Mission, status_line
 from auv_mpc_ros.launcher.survey import Survey
-from auv_mpc_ros.nodes.params import PLANT_NODE
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from auv_mpc_ros.nodes.qos import checked_namespace
 import numpy as np

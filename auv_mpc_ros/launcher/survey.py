@@ -41,7 +41,7 @@ from auv_mpc_ros.core.survey import estimated_duration, legs_table, mission_scen
     MissionRun, plant_current, replay_mission, start_setpoints, write_survey_files
 from auv_mpc_ros.nodes import qos
 from auv_mpc_ros.nodes.guidance_node import GuidanceNode
-from auv_mpc_ros.nodes.params import PLANT_NODE
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from rclpy.context import Context
 from rclpy.executors import Executor
 from rclpy.node import Node

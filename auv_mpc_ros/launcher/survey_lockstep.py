@@ -31,7 +31,8 @@ from auv_mpc_ros.core.survey import MissionRun
 from auv_mpc_ros.launcher.composition import close, compose
 from auv_mpc_ros.launcher.survey import add_guidance, Survey
 from auv_mpc_ros.nodes import qos
-from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
+from auv_mpc_ros.nodes.node_process import spin_until
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from rclpy.context import Context
 
 

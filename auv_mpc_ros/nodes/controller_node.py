@@ -53,8 +53,8 @@ from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityB
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.conversions import NANOSECONDS
-from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, run_node, \
-    watch_parameters
+from auv_mpc_ros.nodes.node_process import run_node
+from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, watch_parameters
 from auv_mpc_ros.nodes.setpoint_input import REPORT_PERIOD, SetpointInput
 from auv_mpc_ros.nodes.state_input import StateInput
 from auv_mpc_ros.nodes.step_result import step_message

@@ -51,8 +51,8 @@ from auv_mpc_ros.core.guide import GUIDANCE_NODE, guidance_settings, make_guide
 from auv_mpc_ros.core.mission import find_mission_file, load_mission
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
-from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, params_files, \
-    run_node, watch_parameters
+from auv_mpc_ros.nodes.node_process import params_files, run_node
+from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, watch_parameters
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node

@@ -50,8 +50,9 @@ from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.plants import actuator_limits, initial_state, make_plant
 from auv_mpc_ros.core.vehicle import Commands
 from auv_mpc_ros.nodes import conversions, qos
-from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, params_files, \
-    PLANT_NODE, run_node
+from auv_mpc_ros.nodes.node_process import params_files, run_node
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
+from auv_mpc_ros.nodes.params import declare_parameters, ParameterError
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
