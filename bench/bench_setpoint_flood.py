@@ -55,7 +55,7 @@ from auv_mpc_ros.core.config import default_params_file
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
-from auv_mpc_ros.nodes.params import PLANT_NODE
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from nav_msgs.msg import Odometry
 import rclpy
 from rclpy.clock import Clock, ClockType
