@@ -84,6 +84,8 @@ class FloodFigures:
     published: int
     flood_seconds: float
     memory_growth: int
+    #: Commands published with flood traffic (a rejected set point) since the one before.
+    flooded_commands: Dict[str, int]
 
     @property
     def expected_commands(self) -> float:
@@ -130,25 +132,35 @@ def run_flooder(namespace: str, rate: float) -> None:
         print(published, time.monotonic() - start, flush=True)
 
 
-def flood(duration: float, rate: float, namespace: str) -> FloodFigures:
+def flood(duration: float, rate: float, namespace: str, min_flooded: int = 0,
+          timeout: float = 60.0) -> FloodFigures:
     """
     Flood the three controllers of ``namespace`` for ``duration`` s at ``rate`` Hz per topic.
 
     The controllers are created here, in real time; the counts start once every
     controller has a state and a set point, and the memory growth (bytes) is
     that traced by tracemalloc between the middle and the end of the flood.
+    After ``duration`` the flood goes on until each controller has published
+    ``min_flooded`` commands with flood traffic since its previous one (a
+    control loop that stalls under the flood never does), or ``timeout`` wall s.
     """
     context = Context()
     rclpy.init(context=context)
     executor = SingleThreadedExecutor(context=context)
     nodes = {axis: ControllerNode(axis, namespace=namespace, context=context) for axis in AXES}
-    commands = {axis: [] for axis in AXES}
+    commands = {axis: [] for axis in AXES}  # (node-clock ns, set points rejected so far)
     for axis, node in nodes.items():
         executor.add_node(node)
         node.create_subscription(Float64, qos.COMMAND_TOPICS[axis],
                                  lambda _, axis=axis: commands[axis].append(
-                                     nodes[axis].get_clock().now().nanoseconds),
+                                     (nodes[axis].get_clock().now().nanoseconds,
+                                      nodes[axis].rejected_setpoints)),
                                  qos.reliable(100))
+
+    def flooded() -> Dict[str, int]:
+        return {axis: sum(1 for (_, a), (_, b) in zip(commands[axis][before[axis][1]:],
+                                                     commands[axis][before[axis][1] + 1:])
+                          if b > a) for axis in AXES}
     flooder = subprocess.Popen(
         [sys.executable, os.path.abspath(__file__), '--flooder', namespace, '--rate', str(rate)],
         stdout=subprocess.PIPE, text=True)
@@ -167,7 +179,9 @@ def flood(duration: float, rate: float, namespace: str) -> FloodFigures:
         setpoints = {axis: node.setpoint for axis, node in nodes.items()}
         middle = None
         end = begin + round(duration * 1e9)
-        while clock.now().nanoseconds < end:
+        deadline = time.monotonic() + timeout
+        while clock.now().nanoseconds < end or (
+                min(flooded().values()) < min_flooded and time.monotonic() < deadline):
             executor.spin_once(timeout_sec=0.05)
             for axis, node in nodes.items():
                 if node.setpoint != setpoints[axis]:
@@ -178,14 +192,15 @@ def flood(duration: float, rate: float, namespace: str) -> FloodFigures:
         growth = tracemalloc.get_traced_memory()[0] - middle
         flooder.send_signal(signal.SIGINT)
         published, seconds = flooder.communicate(timeout=30.0)[0].split()[-2:]
-        counts = {axis: sum(1 for t in commands[axis][before[axis][1]:] if begin <= t < end)
+        counts = {axis: sum(1 for t, _ in commands[axis][before[axis][1]:] if begin <= t < end)
                   for axis in AXES}
         return FloodFigures(
             duration=(end - begin) / 1e9, control_period=nodes['depth'].control_period,
             commands=counts, accepted=accepted,
             rejected={axis: node.rejected_setpoints - before[axis][0]
                       for axis, node in nodes.items()},
-            published=int(published), flood_seconds=float(seconds), memory_growth=growth)
+            published=int(published), flood_seconds=float(seconds), memory_growth=growth,
+            flooded_commands=flooded())
     finally:
         if flooder.poll() is None:
             flooder.kill()

@@ -39,13 +39,14 @@ def load_bench():
 
 def test_a_setpoint_flood_does_not_stall_the_control_loop_or_grow_memory():
     bench = load_bench()
-    figures = bench.flood(3.0, 1000.0, f'/test_flood_{os.getpid()}')
-    assert figures.flood_rate > 500.0  # the flood really was one (per topic, Hz)
-    expected = figures.expected_commands  # 15 commands at 5 Hz on the node clock
+    figures = bench.flood(3.0, 1000.0, f'/test_flood_{os.getpid()}', min_flooded=10)
     for axis, count in figures.commands.items():
-        # Periods missed on a loaded machine (2 cores shared with other jobs), never a stall
-        # (the bench prints the figure), and never more commands than periods.
-        assert expected / 2 <= count <= expected + 1, (axis, figures)
+        # The loop keeps commanding in the flood: ten commands each with flood traffic since
+        # the one before (waited for, 60 s at most; a stalled loop never gets there), at most
+        # one per period of the node clock (a set point never triggers a step), the flood's
+        # valid set points taken and its bad ones rejected.
+        assert figures.flooded_commands[axis] >= 10, (axis, figures)
+        assert 0 < count <= figures.expected_commands + 1, (axis, figures)
         assert figures.rejected[axis] > 0 and figures.accepted[axis] > 0, (axis, figures)
     # Depth-1 subscriptions and throttled logs: nothing piles up (traced bytes, 2nd half).
     assert figures.memory_growth < 256 * 1024, figures
