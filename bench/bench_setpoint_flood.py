@@ -158,9 +158,10 @@ def flood(duration: float, rate: float, namespace: str, min_flooded: int = 0,
                                  qos.reliable(100))
 
     def flooded() -> Dict[str, int]:
-        return {axis: sum(1 for (_, a), (_, b) in zip(commands[axis][before[axis][1]:],
-                                                     commands[axis][before[axis][1] + 1:])
-                          if b > a) for axis in AXES}
+        counted = {axis: commands[axis][before[axis][1]:] for axis in AXES}
+        return {axis: sum(1 for (_, a), (_, b) in zip(counted[axis], counted[axis][1:]) if b > a)
+                for axis in AXES}
+
     flooder = subprocess.Popen(
         [sys.executable, os.path.abspath(__file__), '--flooder', namespace, '--rate', str(rate)],
         stdout=subprocess.PIPE, text=True)

@@ -301,9 +301,10 @@ def test_results_go_on_the_step_topics_and_diagnostics_at_about_1_hz():
         nodes, executor = launcher.compose(context, default_params_file(), scenario, True,
                                            'linear', name, 101)
         counter = rclpy.node.Node('counter', namespace=name, context=context)
-        steps, statuses = [], []
-        for axis in ('speed', 'steering', 'depth'):
-            counter.create_subscription(Float64MultiArray, f'step/{axis}', steps.append, 1000)
+        steps, statuses = {axis: [] for axis in ('speed', 'steering', 'depth')}, []
+        for axis, axis_steps in steps.items():
+            counter.create_subscription(Float64MultiArray, f'step/{axis}', axis_steps.append,
+                                        1000)
         counter.create_subscription(DiagnosticArray, '/diagnostics', lambda m: statuses.extend(
             s for s in m.status if s.name.startswith(name)), 1000)
         executor.add_node(counter)
@@ -312,15 +313,19 @@ def test_results_go_on_the_step_topics_and_diagnostics_at_about_1_hz():
             wall = time.monotonic()
             assert spin_until(executor, lambda: nodes['mission'].complete >= 100, 120.0)
             wall = time.monotonic() - wall
-            spin_until(executor, lambda: False, 0.5)  # what else arrives, arrives now
+            # Each controller's step of instant 101 comes after all its earlier ones (one
+            # reliable publisher each): a repeated instant below 100 would be in by then.
+            assert spin_until(executor, lambda: all(
+                any(round(m.data[0] / 0.2) >= 101 for m in axis_steps)
+                for axis_steps in steps.values()), 60.0)
         finally:
             launcher.close(executor, nodes)
     finally:
         rclpy.shutdown(context=context)
     # One per axis and instant, each instant once (the plant went on after row 100).
-    stamps = sorted(round(m.data[0] / 0.2) for m in steps if m.data[0] < 19.9)
-    assert stamps == sorted(list(range(100)) * 3)
-    assert all(len(m.data) == 7 for m in steps)
+    for axis_steps in steps.values():
+        assert [round(m.data[0] / 0.2) for m in axis_steps][:101] == list(range(101))
+        assert all(len(m.data) == 7 for m in axis_steps)
     # Three controllers at about 1 Hz of wall time (and one at each change of level).
     assert len(statuses) <= 3 * (wall + 1.5) + 9, (len(statuses), wall)
 

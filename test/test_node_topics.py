@@ -73,7 +73,7 @@ def plant(ros, **overrides):
 
 def test_controller_publishes_at_5_hz_on_its_sim_clock(ros):
     probe = Probe(ros)
-    commands = probe.record(Float64, qos.COMMAND_TOPICS['depth'], qos.COMMAND_QOS)
+    commands = probe.record(Float64, qos.COMMAND_TOPICS['depth'], qos.reliable(100))
     diagnostics = probe.record(DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.DIAGNOSTICS_QOS)
     node = controller(ros, 'depth', use_sim_time=True)
     probe.setpoints['depth'].publish(Float64(data=10.0))
@@ -84,18 +84,21 @@ def test_controller_publishes_at_5_hz_on_its_sim_clock(ros):
         probe.publish_state(VehicleState(u=1.54), t)
         assert ros.spin(lambda: node.get_clock().now().nanoseconds == t
                         and node.state is not None and node.inputs.stamp == t)
-    ros.spin(lambda: len(commands) >= 10, timeout=2.0)
-    ros.spin(lambda: False, timeout=0.2)  # nothing more may come
+    assert ros.spin(lambda: len(commands) >= 10, timeout=10.0)
+    # Nothing more may come: a step taken here goes out after anything the node published
+    # before it (one reliable publisher), so an eleventh timer command would be seen.
+    sentinel = node.step()
+    assert ros.spin(lambda: len(commands) >= 11, timeout=10.0)
+    assert len(commands) == 11 and commands[-1].data == sentinel.input
     stamps = sorted({conversions.nanoseconds(d.header.stamp) for d in diagnostics
                      if d.status[0].name.endswith('depth_controller')})
-    assert len(commands) == 10
     assert stamps == [k * NS // 5 for k in range(1, 11)]
     assert all(d.status[0].level == DiagnosticStatus.OK for d in diagnostics)
 
 
 def test_lockstep_controller_steps_once_per_complete_instant(ros):
     probe = Probe(ros)
-    commands = probe.record(Float64, qos.COMMAND_TOPICS['speed'], qos.COMMAND_QOS)
+    commands = probe.record(Float64, qos.COMMAND_TOPICS['speed'], qos.reliable(100))
     node = controller(ros, 'speed', lockstep=True)
     assert node.timer is None
     probe.setpoints['speed'].publish(Float64(data=1.2))
@@ -106,19 +109,22 @@ def test_lockstep_controller_steps_once_per_complete_instant(ros):
     assert ros.spin(lambda: len(commands) == 1)
     probe.publish_state(state, t0)  # the plant repeating an instant it waits on
     probe.odom.publish(conversions.state_to_odometry(state, conversions.time_message(
-        t0 + NS // 5)))
-    ros.spin(lambda: False, timeout=0.3)
-    assert len(commands) == 1  # a repeat, then half of the next instant
+        t0 + NS // 5)))  # half of the next instant, then the other half
     probe.actuators.publish(conversions.actuators_message(state, conversions.time_message(
         t0 + NS // 5)))
-    assert ros.spin(lambda: len(commands) == 2)
+    # Joined: the repeat and the first half were taken before. A step here goes out after
+    # every command they could have caused (one reliable publisher): none may be there.
+    assert ros.spin(lambda: node.inputs.stamp == t0 + NS // 5)
+    sentinel = node.step()
+    assert ros.spin(lambda: len(commands) >= 3)
+    assert len(commands) == 3 and commands[2].data == sentinel.input
     # The first command moves bumplessly from the actuator's 4 N by at most the rate limit.
     assert abs(commands[0].data - 4.0) <= node.params['limits.input_rate_max']
     # A restarted plant (time back to 0, the instant repeated while the plant waits): the
     # controller resets and steps again once the earlier timeline has persisted.
     assert ros.spin(lambda: probe.publish_state(VehicleState(u=1.54, thrust=2.0), 0)
-                    or len(commands) == 3)
-    assert abs(commands[2].data - 2.0) <= node.params['limits.input_rate_max']
+                    or len(commands) == 4)
+    assert abs(commands[3].data - 2.0) <= node.params['limits.input_rate_max']
     assert node.inputs.restarts == 1
 
 
