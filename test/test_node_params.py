@@ -17,6 +17,7 @@
 import itertools
 import os
 from pathlib import Path
+import signal
 import subprocess
 import sys
 
@@ -271,3 +272,20 @@ def test_ranges_come_from_the_vehicle_envelope(context, name, node_name_, value)
         assert not node.set_parameters([Parameter(name, value=value)])[0].successful
     finally:
         node.destroy_node()
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_while_the_node_is_built_ends_it_at_once(signum):
+    # ros2 launch's Ctrl-C while the controllers build their MPC designs (seconds at load
+    # 11): the node must stop then, not once built (launch escalated to SIGTERM after 5 s).
+    script = ('import os, signal, sys, time\n'
+              'from auv_mpc_ros.nodes.node_process import run_node\n'
+              'def slow_node():\n'
+              f'    os.kill(os.getpid(), {int(signum)})\n'
+              '    time.sleep(600)\n'
+              '    sys.exit("the build went on after the signal")\n'
+              'sys.exit(run_node(slow_node, "slow_node"))\n')
+    process = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
+                             timeout=60)
+    assert process.returncode == 128 + signum, process.stderr
+    assert 'Traceback' not in process.stderr, process.stderr

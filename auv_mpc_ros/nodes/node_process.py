@@ -39,6 +39,15 @@ from rclpy.signals import SignalHandlerOptions
 
 #: Wall seconds between two looks at the stop flag while a node spins (shutdown latency).
 _STOP_POLL = 0.1
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class _Interrupted(BaseException):
+    """A stop signal while the node is built (a BaseException: no handler swallows it)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
 
 
 def params_files(args: Optional[Sequence[str]] = None) -> List[str]:
@@ -113,11 +122,17 @@ def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
     KeyboardInterrupt wherever the interpreter happens to be (in a callback,
     or in a garbage-collected rclpy Task's ``__del__``, which prints
     "Exception ignored ... Traceback") and shut the context down under a
-    running callback.
+    running callback.  A signal while ``factory()`` still builds the node ends
+    the build at once, with exit code 128 + the signal (no traceback).
     """
     stop = []
-    previous = {signum: signal.signal(signum, lambda *_: stop.append(True))
-                for signum in (signal.SIGINT, signal.SIGTERM)}
+
+    def interrupt(signum: int, frame) -> None:
+        raise _Interrupted(signum)
+
+    # While the node is built (its MPC designs take seconds on a loaded machine) a signal
+    # ends the build at once; once it spins, a signal only sets the flag.
+    previous = {signum: signal.signal(signum, interrupt) for signum in _STOP_SIGNALS}
     stop_with_launcher()
     executor = node = None
     try:
@@ -127,13 +142,19 @@ def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
         executor = EventsExecutor()
         executor.add_node(node)
         gc.freeze()  # the start-up objects live as long as the node: no collector scans them
+        for signum in _STOP_SIGNALS:
+            signal.signal(signum, lambda *_: stop.append(True))
         while not stop and rclpy.ok():
             executor.spin_once(timeout_sec=_STOP_POLL)
+    except _Interrupted as interrupted:
+        return 128 + interrupted.signum
     except (OSError, ValueError, _rclpy.RCLError, InvalidNamespaceException,
             InvalidNodeNameException) as error:  # ParameterError is a ValueError
         print(f'{name}: {error_line(error)}', file=sys.stderr)
         return 1
     finally:
+        for signum in _STOP_SIGNALS:  # no interruption of the clean-up
+            signal.signal(signum, lambda *_: stop.append(True))
         if executor is not None:
             executor.shutdown()
         if node is not None:
