@@ -53,15 +53,22 @@ DIAGNOSTICS_PERIOD = 1.0
 
 
 def recorded_topics(namespace: str) -> Dict[str, Tuple[type, object]]:
-    """Return the recorded topics by absolute name: (message type, subscription QoS)."""
+    """
+    Return the recorded topics by absolute name: (message type, subscription QoS).
+
+    A logger's depth everywhere (the set points latched too): a lockstep plant does not
+    wait for the recorder, which may fall some hundred messages behind on a busy machine
+    (with a depth of 10 a bag lost 7 to 19 of 21 instants).
+    """
     prefix = qos.checked_namespace(namespace).rstrip('/')
-    topics = {f'{prefix}/{qos.ODOM_TOPIC}': (Odometry, qos.STATE_QOS),
-              f'{prefix}/{qos.ACTUATORS_TOPIC}': (JointState, qos.STATE_QOS),
-              qos.DIAGNOSTICS_TOPIC: (DiagnosticArray, qos.reliable(100)),
-              qos.CLOCK_TOPIC: (Clock, qos.reliable(10))}
+    topics = {f'{prefix}/{qos.ODOM_TOPIC}': (Odometry, qos.LOG_QOS),
+              f'{prefix}/{qos.ACTUATORS_TOPIC}': (JointState, qos.LOG_QOS),
+              qos.DIAGNOSTICS_TOPIC: (DiagnosticArray, qos.LOG_QOS),
+              qos.CLOCK_TOPIC: (Clock, qos.LOG_QOS)}
+    latched = qos.reliable(qos.LOG_QOS.depth, qos.SETPOINT_QOS.durability)
     for axis in AXES:
-        topics[f'{prefix}/{qos.SETPOINT_TOPICS[axis]}'] = (Float64, qos.SETPOINT_QOS)
-        topics[f'{prefix}/{qos.COMMAND_TOPICS[axis]}'] = (Float64, qos.reliable(10))
+        topics[f'{prefix}/{qos.SETPOINT_TOPICS[axis]}'] = (Float64, latched)
+        topics[f'{prefix}/{qos.COMMAND_TOPICS[axis]}'] = (Float64, qos.LOG_QOS)
     return topics
 
 
@@ -136,6 +143,9 @@ class BagRecorder(Node):
         self.bag = BagFile(folder, {topic: kind for topic, (kind, _) in topics.items()})
         self._sim_time = sim_time
         self._now = 0
+        self._odom_topic = f'{qos.checked_namespace(namespace).rstrip("/")}/{qos.ODOM_TOPIC}'
+        #: Header stamp (ns) of the newest odometry recorded (-1: none yet).
+        self.odom_stamp = -1
         #: Topics whose messages start with a std_msgs/Header: their stamp is the bag time.
         self._stamped = {topic for topic, (kind, _) in topics.items()
                          if kind in (Odometry, JointState, DiagnosticArray)}
@@ -144,6 +154,8 @@ class BagRecorder(Node):
                                      profile, raw=True)
 
     def _on_message(self, topic: str, data: bytes) -> None:
+        if topic == self._odom_topic:
+            self.odom_stamp = max(self.odom_stamp, header_stamp(data))
         if not self._sim_time:
             self.bag.write(topic, self.get_clock().now().nanoseconds, data)
             return

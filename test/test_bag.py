@@ -95,7 +95,9 @@ def test_the_launcher_records_the_topics(tmp_path, mode):
     assert '/clock' in topics and '/diagnostics' in topics
     stamps = {message.header.stamp.sec * 10**9 + message.header.stamp.nanosec
               for _, message in topics[f'{namespace}/odom']}
-    assert len(stamps) >= 20  # every lockstep instant of the 4 s run
+    # Every lockstep instant of the 4 s run, none lost (the plant does not wait for the
+    # recorder: a recorder 10 deep lost a run of instants on a busy machine).
+    assert set(range(0, 4 * 10**9, 2 * 10**8)) <= stamps, sorted(stamps)
     assert topics[f'{namespace}/setpoint/depth'][-1][1].data == 5.0
     # Lockstep bags run on sim time: a message with a header at its stamp.
     assert all(t == m.header.stamp.sec * 10**9 + m.header.stamp.nanosec

@@ -32,7 +32,7 @@ from auv_mpc_ros.core.config import DEFAULT_NAMESPACE, load_params
 from auv_mpc_ros.core.scenarios import Scenario, SETPOINT_NAMES
 from auv_mpc_ros.core.simulation import Trajectory
 from auv_mpc_ros.launcher.mission import Mission
-from auv_mpc_ros.launcher.run import Run, spin
+from auv_mpc_ros.launcher.run import drain, Run, spin
 from auv_mpc_ros.launcher.survey import add_guidance
 from auv_mpc_ros.nodes import qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
@@ -174,6 +174,7 @@ def run_in_process(run: Run, context: Context) -> float:
             add_guidance(executor, nodes, context, run.params_file, run.survey,
                          run.args.sim_time, run.args.namespace)
         wall_time = spin(run, executor, nodes['mission'], nodes[PLANT_NODE])
+        drain(executor, nodes['mission'], recorder)
     finally:
         run.finish(nodes['mission'])
         close(executor, nodes)

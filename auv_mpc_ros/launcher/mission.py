@@ -300,6 +300,11 @@ class Mission(Node):
             if answered.all():  # the plant is about to start t_(k+1)
                 self.publish_setpoints((row + 1) * self.control_period)
 
+    @property
+    def odom_stamp(self) -> int:
+        """Return the stamp (ns) of the newest odometry logged from the topic (-1: none)."""
+        return self._odom_stamp
+
     def mark_end(self) -> None:
         """End the flight (the launcher stops spinning): :meth:`flown_wall_time` stops."""
         self._end_wall = time.monotonic()

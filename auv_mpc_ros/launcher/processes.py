@@ -32,7 +32,7 @@ from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.config import full_name, read_params_file, resolve
 from auv_mpc_ros.launcher.composition import node_overrides
 from auv_mpc_ros.launcher.mission import Mission
-from auv_mpc_ros.launcher.run import Run, spin
+from auv_mpc_ros.launcher.run import drain, Run, spin
 from auv_mpc_ros.launcher.survey import add_guidance
 from auv_mpc_ros.nodes.node_process import LAUNCHER_PID_ENV
 from auv_mpc_ros.nodes.param_schema import PLANT_NODE
@@ -129,6 +129,7 @@ def run_processes(run: Run, context: Context) -> float:
                 children.append(subprocess.Popen(child_command(name, run, params_file),
                                                  start_new_session=True, env=environment))
             wall_time = spin(run, executor, mission)
+            drain(executor, mission, recorder)
         finally:
             stop_children(children)  # before the params file goes
             run.finish(mission)

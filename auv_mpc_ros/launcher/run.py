@@ -41,6 +41,7 @@ from auv_mpc_ros.core.simulation import control_steps
 from auv_mpc_ros.core.vehicle import Setpoints
 from auv_mpc_ros.launcher.mission import held_scenario, Mission, status_line
 from auv_mpc_ros.launcher.survey import Survey
+from auv_mpc_ros.nodes.node_process import spin_until
 from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from auv_mpc_ros.nodes.qos import checked_namespace
@@ -52,6 +53,8 @@ from rclpy.executors import Executor
 STATUS_PERIOD = 1.0
 #: Most log rows preallocated (a longer run grows its log as it goes).
 PREALLOCATED_ROWS = 65536
+#: Wall seconds the bag recorder gets to catch up with the mission after the run.
+DRAIN_TIMEOUT = 5.0
 
 
 def mission_scenario(args: argparse.Namespace, params: Mapping, plant: str) -> Scenario:
@@ -175,6 +178,17 @@ class Run:
         print(f'wrote {rows} control instants to {self.args.out}'
               + (f' ({missing} not received: the log fell behind; no metrics)'
                  if missing else ''), file=sys.stderr)
+
+
+def drain(executor: Executor, mission: Mission, recorder: Optional[BagRecorder]) -> None:
+    """
+    Spin until ``recorder`` has the newest odometry the mission logged (5 s at most).
+
+    The run ends on the mission's copy of a state; the recorder's copy of it (and
+    of what came just before) may still wait in the executor.
+    """
+    if recorder is not None:
+        spin_until(executor, lambda: recorder.odom_stamp >= mission.odom_stamp, DRAIN_TIMEOUT)
 
 
 def spin(run: Run, executor: Executor, mission: Mission,
