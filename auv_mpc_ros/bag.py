@@ -31,7 +31,7 @@ import os
 from pathlib import Path
 import shutil
 import struct
-from typing import Dict, Iterator, Tuple
+from typing import Dict, Iterator, List, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES
 from auv_mpc_ros.core.controller import StepStatus
@@ -143,9 +143,12 @@ class BagRecorder(Node):
         self.bag = BagFile(folder, {topic: kind for topic, (kind, _) in topics.items()})
         self._sim_time = sim_time
         self._now = 0
-        self._odom_topic = f'{qos.checked_namespace(namespace).rstrip("/")}/{qos.ODOM_TOPIC}'
+        prefix = qos.checked_namespace(namespace).rstrip('/')
+        self._odom_topic = f'{prefix}/{qos.ODOM_TOPIC}'
         #: Header stamp (ns) of the newest odometry recorded (-1: none yet).
         self.odom_stamp = -1
+        self._setpoint_topics = {f'{prefix}/{qos.SETPOINT_TOPICS[axis]}' for axis in AXES}
+        self._recorded = set()
         #: Topics whose messages start with a std_msgs/Header: their stamp is the bag time.
         self._stamped = {topic for topic, (kind, _) in topics.items()
                          if kind in (Odometry, JointState, DiagnosticArray)}
@@ -153,7 +156,13 @@ class BagRecorder(Node):
             self.create_subscription(kind, topic, functools.partial(self._on_message, topic),
                                      profile, raw=True)
 
+    def missing_setpoints(self) -> List[str]:
+        """Return the set-point topics with a publisher and nothing recorded yet."""
+        return sorted(topic for topic in self._setpoint_topics - self._recorded
+                      if self.count_publishers(topic))
+
     def _on_message(self, topic: str, data: bytes) -> None:
+        self._recorded.add(topic)
         if topic == self._odom_topic:
             self.odom_stamp = max(self.odom_stamp, header_stamp(data))
         if not self._sim_time:

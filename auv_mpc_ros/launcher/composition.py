@@ -162,9 +162,11 @@ def fly(context: Context, params_file: os.PathLike, scenario: Scenario, steps: i
 
 def run_in_process(run: Run, context: Context) -> float:
     """Run the four nodes and the mission on one executor here; return the wall time (s)."""
+    # The recorder first: it is matched to the mission's latched set points while the
+    # nodes are built (an in-process lockstep run may be over in 30 ms).
+    recorder = run.recorder(context)
     nodes, executor = compose(context, run.params_file, run.scenario, run.args.sim_time,
                               run.plant, run.args.namespace, run.capacity, run.args.executor)
-    recorder = run.recorder(context)
     if recorder is not None:
         nodes['bag_recorder'] = recorder
         executor.add_node(recorder)

@@ -185,10 +185,12 @@ def drain(executor: Executor, mission: Mission, recorder: Optional[BagRecorder])
     Spin until ``recorder`` has the newest odometry the mission logged (5 s at most).
 
     The run ends on the mission's copy of a state; the recorder's copy of it (and
-    of what came just before) may still wait in the executor.
+    of what came just before) may still wait in the executor, and so may a latched
+    set point of a run over in a few milliseconds.
     """
     if recorder is not None:
-        spin_until(executor, lambda: recorder.odom_stamp >= mission.odom_stamp, DRAIN_TIMEOUT)
+        spin_until(executor, lambda: recorder.odom_stamp >= mission.odom_stamp
+                   and not recorder.missing_setpoints(), DRAIN_TIMEOUT)
 
 
 def spin(run: Run, executor: Executor, mission: Mission,
