@@ -41,12 +41,14 @@ from auv_mpc_ros.nodes.step_result import step_values
 from nav_msgs.msg import Odometry
 import numpy as np
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 
 #: Steady seconds between two looks at the set points' readers before the state subscriptions.
 _READERS_POLL = 0.01
+_NO_WAIT = Duration(seconds=0)
 
 
 def held_scenario(initial: Setpoints, setpoints: Setpoints, duration: float) -> Scenario:
@@ -91,7 +93,8 @@ class Mission(Node):
     :param lockstep: the plant runs in lockstep (one odom per instant).
     :param from_topics: log from the topics instead of :meth:`on_instant`.
     :param setpoint_readers: in lockstep from the topics, the readers each set-point
-        publisher waits for before the mission subscribes to the plant's state: the
+        publisher waits for (and their acknowledgement of the set points) before the
+        mission subscribes to the plant's state: the
         plant (waiting for its ``lockstep_subscribers``) starts once the controllers
         of the other processes have their first set points (discovery can take seconds).
     """
@@ -143,8 +146,10 @@ class Mission(Node):
                                                   clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _subscribe_state(self) -> bool:
-        """Subscribe to odom and actuators once the set points have their readers."""
+        """Subscribe to odom and actuators once the set points have reached their readers."""
+        # Matched is not enough: a late joiner's latched sample follows a heartbeat.
         if any(publisher.get_subscription_count() < self._setpoint_readers
+               or not publisher.wait_for_all_acked(_NO_WAIT)
                for publisher in self._setpoint_publishers.values()):
             return False
         if self._state_timer is not None:
