@@ -135,11 +135,15 @@ def test_processes_over_dds_reach_a_depth_setpoint(tmp_path):
     assert 'unknown parameter' not in err  # the children's params file names declared ones
     table = read_csv(tmp_path / 'trajectory.csv')
     assert table['time'].shape == (200,)
-    # The log is best effort across processes (a lagging subscriber loses samples).
-    received = np.isfinite(table['down'])
-    assert received.sum() > 100, err
-    assert abs(table['down'][received][-1] - 10.0) < 0.1, err
+    # Nothing lost across processes: every row has its state and its three step results
+    # (the first rows' results were lost when the step topics were volatile and the last
+    # row's came after the run ended).
+    for name, column in table.items():
+        if not name.startswith('setpoint'):
+            assert np.isfinite(column).all(), (name, np.flatnonzero(~np.isfinite(column)))
+    assert abs(table['down'][-1] - 10.0) < 0.1, err
     assert (tmp_path / 'depth.png').is_file()
+    assert (tmp_path / 'metrics.json').is_file()
 
 
 def children_of(pid: int) -> list:

@@ -176,7 +176,7 @@ def run_in_process(run: Run, context: Context) -> float:
             add_guidance(executor, nodes, context, run.params_file, run.survey,
                          run.args.sim_time, run.args.namespace)
         wall_time = spin(run, executor, nodes['mission'], nodes[PLANT_NODE])
-        drain(executor, nodes['mission'], recorder)
+        drain(executor, run, nodes['mission'], recorder)
     finally:
         run.finish(nodes['mission'])
         close(executor, nodes)

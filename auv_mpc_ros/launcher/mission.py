@@ -94,7 +94,7 @@ class Mission(Node):
     :param from_topics: log from the topics instead of :meth:`on_instant`.
     :param setpoint_readers: in lockstep from the topics, the readers each set-point
         publisher waits for (and their acknowledgement of the set points) before the
-        mission subscribes to the plant's state: the
+        mission subscribes to the plant's odometry: the
         plant (waiting for its ``lockstep_subscribers``) starts once the controllers
         of the other processes have their first set points (discovery can take seconds).
     """
@@ -108,6 +108,7 @@ class Mission(Node):
         self.scenario = scenario
         self.control_period = control_period
         self.lockstep = lockstep
+        self._from_topics = from_topics
         self._setpoint_publishers = {
             axis: self.create_publisher(Float64, qos.SETPOINT_TOPICS[axis], qos.SETPOINT_QOS)
             for axis in AXES}
@@ -131,32 +132,33 @@ class Mission(Node):
         self._odom_by_stamp: Dict[int, np.ndarray] = {}
         self._actuators_by_stamp: Dict[int, tuple] = {}
         if from_topics:
+            self.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
+                                     qos.LOG_QOS)
             for j, axis in enumerate(AXES):
                 if not lockstep:
                     self.create_subscription(
                         Float64, qos.COMMAND_TOPICS[axis],
                         functools.partial(self._on_command, j), qos.COMMAND_QOS)
                 self.create_subscription(Float64MultiArray, qos.STEP_TOPICS[axis],
-                                         functools.partial(self._on_step, j), qos.LOG_QOS)
+                                         functools.partial(self._on_step, j), qos.STEP_LOG_QOS)
         self.publish_setpoints(0.0)
         self._setpoint_readers = setpoint_readers if lockstep else 0
-        self._state_timer = None
-        if from_topics and not self._subscribe_state():
-            self._state_timer = self.create_timer(_READERS_POLL, self._subscribe_state,
-                                                  clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._odom_timer = None
+        if from_topics and not self._subscribe_odom():
+            self._odom_timer = self.create_timer(_READERS_POLL, self._subscribe_odom,
+                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
 
-    def _subscribe_state(self) -> bool:
-        """Subscribe to odom and actuators once the set points have reached their readers."""
-        # Matched is not enough: a late joiner's latched sample follows a heartbeat.
+    def _subscribe_odom(self) -> bool:
+        """Subscribe to odom once the set points have reached their readers."""
+        # Matched is not enough: a late joiner's latched sample follows a heartbeat.  The
+        # actuators subscription is older: announced to the plant before this one.
         if any(publisher.get_subscription_count() < self._setpoint_readers
                or not publisher.wait_for_all_acked(_NO_WAIT)
                for publisher in self._setpoint_publishers.values()):
             return False
-        if self._state_timer is not None:
-            self._state_timer.cancel()
+        if self._odom_timer is not None:
+            self._odom_timer.cancel()
         self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom, qos.LOG_QOS)
-        self.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
-                                 qos.LOG_QOS)
         return True
 
     def publish_setpoints(self, t: float) -> None:
@@ -304,6 +306,17 @@ class Mission(Node):
             answered[j] = True
             if answered.all():  # the plant is about to start t_(k+1)
                 self.publish_setpoints((row + 1) * self.control_period)
+
+    def results_pending(self, rows: int) -> bool:
+        """
+        Tell whether step results of row ``rows - 1`` are still to come (lockstep, topics).
+
+        A row is complete once the plant has had its commands; the results, on other
+        topics from other processes, may come after.
+        """
+        row = rows - 1
+        return (self._from_topics and self.lockstep and 0 <= row < self.rows
+                and not self._answered[row].all())
 
     @property
     def odom_stamp(self) -> int:

@@ -129,7 +129,7 @@ def run_processes(run: Run, context: Context) -> float:
                 children.append(subprocess.Popen(child_command(name, run, params_file),
                                                  start_new_session=True, env=environment))
             wall_time = spin(run, executor, mission)
-            drain(executor, mission, recorder)
+            drain(executor, run, mission, recorder)
         finally:
             stop_children(children)  # before the params file goes
             run.finish(mission)

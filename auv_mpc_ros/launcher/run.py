@@ -53,7 +53,7 @@ from rclpy.executors import Executor
 STATUS_PERIOD = 1.0
 #: Most log rows preallocated (a longer run grows its log as it goes).
 PREALLOCATED_ROWS = 65536
-#: Wall seconds the bag recorder gets to catch up with the mission after the run.
+#: Wall seconds the mission and the bag recorder get to catch up after the run.
 DRAIN_TIMEOUT = 5.0
 
 
@@ -180,17 +180,20 @@ class Run:
                  if missing else ''), file=sys.stderr)
 
 
-def drain(executor: Executor, mission: Mission, recorder: Optional[BagRecorder]) -> None:
+def drain(executor: Executor, run: Run, mission: Mission,
+          recorder: Optional[BagRecorder]) -> None:
     """
-    Spin until ``recorder`` has the newest odometry the mission logged (5 s at most).
+    Spin until the mission has the results of its last row and ``recorder`` its state.
 
-    The run ends on the mission's copy of a state; the recorder's copy of it (and
-    of what came just before) may still wait in the executor, and so may a latched
-    set point of a run over in a few milliseconds.
+    At most :data:`DRAIN_TIMEOUT` s.  The run ends on the mission's copy of a state;
+    the step results of the row it completes, the recorder's copy of it (and of what
+    came just before) and a latched set point of a run over in a few milliseconds
+    may still wait in the executor.
     """
-    if recorder is not None:
-        spin_until(executor, lambda: recorder.odom_stamp >= mission.odom_stamp
-                   and not recorder.missing_setpoints(), DRAIN_TIMEOUT)
+    rows = mission.complete if run.steps is None else min(mission.complete, run.steps)
+    spin_until(executor, lambda: not mission.results_pending(rows) and (
+        recorder is None or (recorder.odom_stamp >= mission.odom_stamp
+                             and not recorder.missing_setpoints())), DRAIN_TIMEOUT)
 
 
 def spin(run: Run, executor: Executor, mission: Mission,

@@ -360,10 +360,9 @@ class ControllerNode(Node):
 
     def _publish_diagnostics(self, level: bytes, message: str,
                              result: Optional[StepResult] = None, age: float = math.nan) -> None:
-        # The step result goes out every step (to its readers: a volatile topic nobody reads,
-        # in-process, would only cost time); /diagnostics of the periodic steps every
+        # The step result goes out every step; /diagnostics of the periodic steps every
         # diagnostics_period s, or at once when the level or the message changes.
-        if result is not None and self._step_publisher.get_subscription_count():
+        if result is not None:
             self._step_publisher.publish(step_message(
                 self.inputs.stamp if self.lockstep else self.get_clock().now().nanoseconds,
                 result, self.setpoint))

@@ -78,7 +78,10 @@ COMMAND_QOS = reliable(1)
 CLOCK_QOS = reliable(1)
 #: /diagnostics, as diagnostic_updater publishes it.
 DIAGNOSTICS_QOS = reliable(10)
-#: Step results: reliable, every one matters to a logger.
-STEP_QOS = reliable(100)
+#: Step results: reliable, every one matters to a logger; transient-local, so that the
+#: results published before a logger in another process is matched reach it too.
+STEP_QOS = reliable(100, DurabilityPolicy.TRANSIENT_LOCAL)
 #: A logger's subscriptions: deep enough that a busy executor loses nothing in lockstep.
 LOG_QOS = reliable(1000)
+#: A logger's subscriptions of the step results (the history of a late match too).
+STEP_LOG_QOS = reliable(1000, DurabilityPolicy.TRANSIENT_LOCAL)
