@@ -142,6 +142,11 @@ controller_optional:
       first prediction sample of the pitch limit'}
   mpc.error_max: {type: float, range: [0.0, 1000000000.0], read_only: true, description: 'set-point
       governor: largest output error the MPC acts on (0 = none)'}
+  mpc.hold.input_rate_weight: {type: float, range: [0.0, 1000000000000.0], read_only: true,
+    description: 'hold design: input-rate weight R_L flown once the output holds its set point
+      (0 = one design)'}
+  mpc.hold.band: {type: float, range: [0.0, 1000000000.0], read_only: true, description: 'hold design:
+      output error band of the hold (output unit)'}
   model.drag_coefficient: {type: float, range: [0.0, 10000.0], read_only: true, description: 'speed:
       quadratic surge drag C (N/(m/s)^2); the model damping is then 2 C u at each scheduled speed'}
   model.vehicle: {type: str, read_only: true, description: vehicle file whose linearisation is the

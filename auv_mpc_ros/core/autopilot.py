@@ -15,23 +15,26 @@
 """
 The three decoupled autopilots (speed, steering, depth) built from the params file.
 
-Each axis maps fields of the full :class:`VehicleState` onto the state of the
-paper's subsystem model, owns one :class:`Controller`, and writes one actuator
-command.  The same objects drive the headless simulator and the ROS nodes.
+Each axis (:class:`~auv_mpc_ros.core.axis_controller.AxisController`) maps fields
+of the full :class:`VehicleState` onto the state of the paper's subsystem model,
+owns its :class:`Controller` designs, and writes one actuator command.  This
+module builds them from the params and matches them to the plant.  The same
+objects drive the headless simulator and the ROS nodes.
 """
 
-from bisect import bisect
 from dataclasses import dataclass
 from functools import lru_cache
 import math
-from operator import attrgetter
 from typing import Any, Callable, Dict, Mapping, Optional, Tuple
 
 import numpy as np
 
+# The axes' command and set-point fields are part of this module's interface (re-exported).
+from .axis_controller import AxisController, COMMAND_FIELDS, SETPOINT_FIELDS  # noqa: F401
 from .classical import classical_law
 from .continuous import continuous_from_params
 from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
+from .current import CurrentObserver
 from .estimator import DisturbanceKalmanFilter
 from .models import (
     depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag,
@@ -44,19 +47,12 @@ from .vehicle_file import load_vehicle
 AXES = ('speed', 'steering', 'depth')
 #: Speed model: the vehicle's (set by :func:`match_plant`) or as identified (kept as given).
 SPEED_MODEL_SOURCES = ('vehicle', 'identified')
-COMMAND_FIELDS = {'speed': 'thrust', 'steering': 'rudder', 'depth': 'stern_plane'}
-SETPOINT_FIELDS = {'speed': 'speed', 'steering': 'heading', 'depth': 'depth'}
 
 
 def node_name(axis: str) -> str:
     """ROS node (and params-file section) name of an axis controller."""
     return f'{axis}_controller'
 
-
-#: VehicleState field of each model state (the paper's names on the left).
-VEHICLE_FIELDS = {'u': 'u', 'v': 'v', 'r': 'r', 'psi': 'yaw', 'w': 'w', 'q': 'q', 'z': 'down',
-                  'theta': 'pitch', 'thrust': 'thrust', 'rudder': 'rudder',
-                  'stern_plane': 'stern_plane'}
 
 #: The fin model each plant is flown with: its own linearisation at 1.54 m/s.
 PLANT_MODEL_SOURCES = {'linear': 'paper', 'remus100': 'remus100'}
@@ -147,6 +143,8 @@ def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, 
             if 'limits.attitude_first_sample' in bare:  # depth: the pitch limit from sample 1
                 bare['limits.attitude_first_sample'] = 1
             bare['mpc.error_max'] = 0.0  # no set-point governor
+            if HOLD_WEIGHT in bare:
+                bare[HOLD_WEIGHT] = 0.0  # one design
             for name in [name for name in bare if name.startswith(INCREMENT_WEIGHT)]:
                 bare[name] = 0.0  # no ride-quality cost
     elif matched[node_name('speed')].get('model.source', 'vehicle') != 'identified':
@@ -201,69 +199,6 @@ AXIS_SPECS = {
     'steering': AxisSpec(_fin_model('steering'), lambda params: (), True, _fin_schedulable),
     'depth': AxisSpec(_fin_model('depth'), _depth_limits, False, _fin_schedulable),
 }
-
-
-class AxisController:
-    """
-    One autopilot axis: a :class:`Controller` wired to the vehicle state and a command.
-
-    With a speed schedule, the axis holds one controller per design speed and
-    flies with the one designed nearest the measured surge speed, handing the
-    memory over when it switches (fin effectiveness grows with u^2, so one design
-    cannot fly the whole speed range of a directionally unstable vehicle).
-    """
-
-    def __init__(self, axis: str, controller: Controller,
-                 setpoint_range: Tuple[float, float] = (-math.inf, math.inf),
-                 schedule: Mapping[float, Controller] = None,
-                 estimator: Optional[DisturbanceKalmanFilter] = None):
-        """
-        Wrap ``controller`` for ``axis``.
-
-        :param setpoint_range: accepted set points (output unit), for input validation.
-        :param schedule: optional controllers by design surge speed (m/s); the axis
-            starts with ``controller`` and switches to the nearest one each step.
-        :param estimator: optional filter of the measured model state (on the
-            model of ``controller``); the controller then acts on its estimate.
-        """
-        self.axis = axis
-        self.command_field = COMMAND_FIELDS[axis]
-        self.setpoint_field = SETPOINT_FIELDS[axis]
-        self.controller = controller
-        self.setpoint_range = setpoint_range
-        self.schedule = dict(sorted((schedule or {}).items()))
-        speeds = list(self.schedule)
-        self._switch_speeds = [0.5 * (a + b) for a, b in zip(speeds, speeds[1:])]
-        self._scheduled = list(self.schedule.values())
-        self.estimator = estimator
-        # Reads the model state and the actuator position in one call (a hot path).
-        self._read = attrgetter(*(VEHICLE_FIELDS[name] for name in controller.model.state_names),
-                                self.command_field)
-
-    def model_state(self, state: VehicleState) -> np.ndarray:
-        """Read the subsystem model state (model units) from the vehicle state."""
-        return np.array(self._read(state)[:-1])
-
-    def step(self, state: VehicleState, setpoint: float) -> StepResult:
-        """Command (input unit) for the coming control period from the measured state."""
-        if self._scheduled and math.isfinite(state.u):
-            nearest = self._scheduled[bisect(self._switch_speeds, abs(state.u))]
-            if nearest is not self.controller:
-                nearest.take_memory(self.controller)
-                self.controller = nearest
-        values = self._read(state)
-        model_state = values[:-1]
-        estimator = self.estimator
-        if estimator is None or not all(map(math.isfinite, model_state)):
-            return self.controller.step(model_state, setpoint, applied_input=values[-1])
-        estimate = estimator.update(model_state, self.controller.previous_input)
-        return self.controller.step(estimate, setpoint, applied_input=values[-1])
-
-    def reset(self, previous_input: Optional[float] = None) -> None:
-        """Forget the memory; the next step starts bumpless from the actuator position."""
-        self.controller.reset(previous_input)
-        if self.estimator is not None:
-            self.estimator.reset()
 
 
 #: Params prefix of the weights on squared state increments (``mpc.increment_weight.theta``).
@@ -367,7 +302,34 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
                          f'[0.3, 3.0] m/s, got {speeds}')
     schedule = {float(s): controller_from_params(axis, params, float(s)) for s in speeds}
     return AxisController(axis, controller, setpoint_range, schedule,
-                          _estimator_from_params(axis, params, controller))
+                          _estimator_from_params(axis, params, controller),
+                          _current_observer_from_params(axis, params, controller),
+                          _hold_design(axis, params, speeds))
+
+
+def _hold_design(axis: str, params: Mapping, speeds) -> Optional[
+        Tuple[float, Controller, Dict[float, Controller]]]:
+    """
+    Return (band, controller, schedule) of ``mpc.hold.*``, or None without a hold weight.
+
+    The hold design is the MPC's with ``mpc.hold.input_rate_weight`` as its
+    input-rate weight R_L, flown within ``mpc.hold.band`` of the set point.
+    """
+    weight = params.get(HOLD_WEIGHT, 0.0)
+    if not weight or params.get('controller.kind', 'mpc') != 'mpc':
+        return None
+    _require(params, [HOLD_BAND])
+    band = params[HOLD_BAND]
+    if not (isinstance(band, (int, float)) and band > 0.0 and weight > 0.0):
+        raise ValueError(f'{node_name(axis)}: {HOLD_WEIGHT} and {HOLD_BAND} must be positive, '
+                         f'got {weight}, {band}')
+    held = dict(params, **{'mpc.input_rate_weight': weight})
+    return (float(band), controller_from_params(axis, held),
+            {float(s): controller_from_params(axis, held, float(s)) for s in speeds})
+
+
+#: Params of the hold design: its input-rate weight R_L (0.0: none) and its error band.
+HOLD_WEIGHT, HOLD_BAND = 'mpc.hold.input_rate_weight', 'mpc.hold.band'
 
 
 #: Per axis: the velocity state measured over ground, and the states its current moves.
@@ -401,6 +363,29 @@ def _estimator_from_params(axis: str, params: Mapping,
             model.discretise(controller.settings.sample_time),
             [params[name] for name in names], params['estimator.process_std'],
             params['estimator.disturbance_std'], wrapped_state=wrapped, **current)
+    except (ValueError, TypeError) as error:
+        raise ValueError(f'{node_name(axis)} estimator.* parameters: {error}') from None
+
+
+#: The velocity sensor (the DVL) of each axis, whose noise the current observer assumes.
+_VELOCITY_STATES = {'speed': 'u', 'steering': 'v', 'depth': 'w'}
+
+
+def _current_observer_from_params(axis: str, params: Mapping,
+                                  controller: Controller) -> Optional[CurrentObserver]:
+    """
+    Build the current observer (None unless ``estimator.enabled`` with ``estimator.current_std``).
+
+    Its sway measurement is assumed as noisy as the axis' own velocity sensor
+    (``estimator.measurement_std.u``, ``.v`` or ``.w``: the same Doppler log).
+    """
+    current_std = params.get('estimator.current_std', 0.0)
+    if not (params.get('estimator.enabled', False) and current_std > 0.0):
+        return None
+    name = f'estimator.measurement_std.{_VELOCITY_STATES[axis]}'
+    _require(params, [name])
+    try:
+        return CurrentObserver(current_std, params[name])
     except (ValueError, TypeError) as error:
         raise ValueError(f'{node_name(axis)} estimator.* parameters: {error}') from None
 
