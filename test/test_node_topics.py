@@ -264,6 +264,7 @@ def test_a_failing_plant_stops_and_the_node_lives_on(ros):
     probe = Probe(ros)
     odom = probe.record(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS, lambda message: [
         probe.command_publishers[axis].publish(Float64(data=0.0)) for axis in qos.COMMAND_TOPICS])
+    diagnostics = probe.record(DiagnosticArray, qos.DIAGNOSTICS_TOPIC, qos.reliable(100))
     node = plant(ros, lockstep=True)
 
     def diverge(commands, duration):
@@ -272,6 +273,15 @@ def test_a_failing_plant_stops_and_the_node_lives_on(ros):
     node.plant.step = diverge
     assert ros.spin(lambda: node.stopped)
     assert node.instant == 0
-    count = len(odom)
-    ros.spin(lambda: False, timeout=0.3)
-    assert len(odom) == count  # nothing more is published, no exception escaped
+    # Nothing more is published, no exception escaped: checked between two of the plant's
+    # periodic stopped statuses (1 s apart), over which its 50 Hz watchdog ran on.
+    name = node.get_fully_qualified_name()
+
+    def stopped_statuses() -> int:
+        return sum(1 for array in diagnostics for status in array.status
+                   if status.name == name and status.level == DiagnosticStatus.ERROR)
+
+    assert ros.spin(lambda: stopped_statuses() >= 2, timeout=30.0)
+    count, seen = len(odom), stopped_statuses()
+    assert ros.spin(lambda: stopped_statuses() > seen, timeout=30.0)
+    assert len(odom) == count and node.instant == 0
