@@ -44,6 +44,8 @@ from .models import zoh
 
 #: Sub-steps per sample over which the inputs are reconstructed and the states integrated.
 SUBSTEPS = 5
+#: Samples of the Savitzky-Golay smoothings of the equation-error initial guesses.
+GUESS_SMOOTHING = (5, 11, 21)
 
 
 @dataclass(frozen=True)
@@ -60,6 +62,9 @@ class Structure:
     :param measured_input: True: driven by the measured actuator position (the
         servo is fitted apart); False: by the command through a fitted lag.
     :param coupling: VehicleState fields of other axes, measured inputs of the rows.
+    :param nuisance: VehicleState fields of states simulated after the model's (indices
+        from ``len(states)`` on) and fitted with it, but left out of the model: the roll
+        mode of the steering axis, which the decoupled model neglects.
     """
 
     states: Tuple[str, ...]
@@ -74,11 +79,22 @@ class Structure:
     dynamic_rows: Tuple[int, ...]
     measured_input: bool = True
     coupling: Tuple[str, ...] = ()
+    nuisance: Tuple[str, ...] = ()
+
+    @property
+    def size(self) -> int:
+        """Return the number of states of the identified model."""
+        return len(self.states)
 
     @property
     def n(self) -> int:
-        """Return the number of model states (without the actuator)."""
-        return len(self.states)
+        """Return the number of fitted states (model and nuisance, without the actuator)."""
+        return len(self.states) + len(self.nuisance)
+
+    @property
+    def simulated_names(self) -> Tuple[str, ...]:
+        """Return the names of the simulated states (model, nuisance, lagged thrust)."""
+        return self.states + self.nuisance + (() if self.measured_input else (self.actuator,))
 
     @property
     def simulated(self) -> int:
@@ -89,6 +105,12 @@ class Structure:
     def model_parameters(self) -> int:
         """Return how many leading parameters are entries of A and B."""
         return len(self.free_A) + len(self.free_B)
+
+    def in_model(self, name: str) -> bool:
+        """Return whether parameter ``name`` is an entry of the identified model's A or B."""
+        indices = [int(k) - 1 for k in name[2:-1].split(',')] if name[:2] in ('A[', 'B[') \
+            else [self.size]
+        return max(indices) < self.size
 
     def parameter_names(self) -> List[str]:
         """Return the names of the fitted parameters, in vector order."""
@@ -134,7 +156,10 @@ def fit_actuator(position: np.ndarray, commands: np.ndarray,
                              sample_time)[:, -1] - position[1:]
 
     # In logarithms: a servo much faster than the sample leaves almost no gradient in tau.
-    guess = np.log([min(max(thrust_lag(position, commands, sample_time), 2e-3), 4.0), 1.0])
+    # The rate from the fastest move seen: a slew limit that never binds has no gradient.
+    fastest = float(np.abs(np.diff(position)).max(initial=0.0)) / sample_time
+    guess = np.log([min(max(thrust_lag(position, commands, sample_time), 2e-3), 4.0),
+                    min(max(1.5 * fastest, 2e-3), 50.0)])
     result = least_squares(residuals, guess, bounds=(np.log([1e-3, 1e-3]), np.log([5.0, 100.0])))
     tau, rate = np.exp(result.x)
     return float(tau), float(rate)
@@ -154,18 +179,21 @@ def actuator_path(start: np.ndarray, commands: np.ndarray, tau: float, rate: flo
 
 
 def reconstruct_inputs(structure: Structure, data: np.ndarray, commands: np.ndarray,
-                       servo: Optional[Tuple[float, float]], sample_time: float) -> np.ndarray:
+                       servo: Optional[Tuple[float, float]], sample_time: float,
+                       measured_path: Optional[np.ndarray] = None) -> np.ndarray:
     """
     Return the inputs over each sub-step of each sample: (samples - 1, SUBSTEPS, inputs).
 
-    A measured-input structure gets the fin path of the fitted ``servo`` (tau,
-    rate) from each measured position, bent to meet the next one, and the
-    couplings interpolated linearly; otherwise the held command.
+    A measured-input structure gets the fin path (the ``measured_path``, samples x
+    SUBSTEPS + 1, or that of the fitted ``servo`` (tau, rate) from each measured
+    position), bent to meet the next position, and the couplings interpolated
+    linearly; otherwise the held command.
     """
     if not structure.measured_input:
         return np.repeat(commands[:-1, None, None], SUBSTEPS, axis=1)
     n = structure.n
-    path = actuator_path(data[:-1, n], commands[:-1], servo[0], servo[1], sample_time)
+    path = measured_path[:-1].copy() if measured_path is not None else \
+        actuator_path(data[:-1, n], commands[:-1], servo[0], servo[1], sample_time)
     path += (data[1:, n] - path[:, -1])[:, None] * np.linspace(0.0, 1.0, SUBSTEPS + 1)[None, :]
     middle = 0.5 * (path[:, 1:] + path[:, :-1])
     share = ((np.arange(SUBSTEPS) + 0.5) / SUBSTEPS)[None, :, None]
@@ -229,16 +257,17 @@ def predict(phi: np.ndarray, gains: np.ndarray, measured: np.ndarray, inputs: np
 
 
 def initial_guess(structure: Structure, data: np.ndarray, sample_time: float,
-                  tau: float) -> np.ndarray:
+                  tau: float, smoothing: int = 11) -> np.ndarray:
     """
     Equation-error least squares: smoothed rates on states, inputs and 1.
 
     Rows with a free entry hold no fixed (kinematic) one, so each is a plain
-    regression; Savitzky-Golay smoothing keeps most sensor noise out of the rates.
+    regression; Savitzky-Golay smoothing over ``smoothing`` samples keeps most sensor
+    noise out of the rates.
     """
     n = structure.n
     couplings = len(structure.coupling)
-    length = min(11, data.shape[0] - 1 - (data.shape[0] % 2 == 0))
+    length = min(smoothing, data.shape[0] - 1 - (data.shape[0] % 2 == 0))
     rates = savgol_filter(data[:, :n], length, 2, deriv=1, delta=sample_time, axis=0)
     smooth = savgol_filter(data[:, :n + 1 + couplings], length, 2, axis=0)
     regressors = np.column_stack([smooth, np.ones(data.shape[0])])
