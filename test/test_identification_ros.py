@@ -34,7 +34,7 @@ from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.launcher.processes import CHILD_COMMANDS, stop_children
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.identification_node import DITHERED_TOPICS, IdentificationExperiment
-from auv_mpc_ros.nodes.params import PLANT_NODE
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
