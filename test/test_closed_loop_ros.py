@@ -19,6 +19,7 @@ In-process runs use one executor and lockstep sim time (:func:`launcher.fly`);
 the launcher runs as a subprocess for the multi-process mode and for Ctrl-C.
 """
 
+from dataclasses import replace
 import itertools
 import math
 import os
@@ -31,13 +32,18 @@ import time
 
 from auv_mpc_ros import launcher
 from auv_mpc_ros.core.config import default_params_file
+from auv_mpc_ros.core.controller import StepResult, StepStatus
 from auv_mpc_ros.core.scenarios import load_scenario
 from auv_mpc_ros.core.simulation import run_scenario
-from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS
+from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS, VehicleState
 from auv_mpc_ros.launcher import cli
+from auv_mpc_ros.launcher.mission import Mission
 from auv_mpc_ros.launcher.processes import child_command, child_params_file
 from auv_mpc_ros.launcher.run import Run
-from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
+from auv_mpc_ros.nodes import conversions
+from auv_mpc_ros.nodes.node_process import spin_until
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
+from auv_mpc_ros.nodes.step_result import step_message
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
@@ -129,11 +135,15 @@ def test_processes_over_dds_reach_a_depth_setpoint(tmp_path):
     assert 'unknown parameter' not in err  # the children's params file names declared ones
     table = read_csv(tmp_path / 'trajectory.csv')
     assert table['time'].shape == (200,)
-    # The log is best effort across processes (a lagging subscriber loses samples).
-    received = np.isfinite(table['down'])
-    assert received.sum() > 100, err
-    assert abs(table['down'][received][-1] - 10.0) < 0.1, err
+    # Nothing lost across processes: every row has its state and its three step results
+    # (the first rows' results were lost when the step topics were volatile and the last
+    # row's came after the run ended).
+    for name, column in table.items():
+        if not name.startswith('setpoint'):
+            assert np.isfinite(column).all(), (name, np.flatnonzero(~np.isfinite(column)))
+    assert abs(table['down'][-1] - 10.0) < 0.1, err
     assert (tmp_path / 'depth.png').is_file()
+    assert (tmp_path / 'metrics.json').is_file()
 
 
 def children_of(pid: int) -> list:
@@ -295,9 +305,10 @@ def test_results_go_on_the_step_topics_and_diagnostics_at_about_1_hz():
         nodes, executor = launcher.compose(context, default_params_file(), scenario, True,
                                            'linear', name, 101)
         counter = rclpy.node.Node('counter', namespace=name, context=context)
-        steps, statuses = [], []
-        for axis in ('speed', 'steering', 'depth'):
-            counter.create_subscription(Float64MultiArray, f'step/{axis}', steps.append, 1000)
+        steps, statuses = {axis: [] for axis in ('speed', 'steering', 'depth')}, []
+        for axis, axis_steps in steps.items():
+            counter.create_subscription(Float64MultiArray, f'step/{axis}', axis_steps.append,
+                                        1000)
         counter.create_subscription(DiagnosticArray, '/diagnostics', lambda m: statuses.extend(
             s for s in m.status if s.name.startswith(name)), 1000)
         executor.add_node(counter)
@@ -306,14 +317,44 @@ def test_results_go_on_the_step_topics_and_diagnostics_at_about_1_hz():
             wall = time.monotonic()
             assert spin_until(executor, lambda: nodes['mission'].complete >= 100, 120.0)
             wall = time.monotonic() - wall
-            spin_until(executor, lambda: False, 0.5)  # what else arrives, arrives now
+            # Each controller's step of instant 101 comes after all its earlier ones (one
+            # reliable publisher each): a repeated instant below 100 would be in by then.
+            assert spin_until(executor, lambda: all(
+                any(round(m.data[0] / 0.2) >= 101 for m in axis_steps)
+                for axis_steps in steps.values()), 60.0)
         finally:
             launcher.close(executor, nodes)
     finally:
         rclpy.shutdown(context=context)
     # One per axis and instant, each instant once (the plant went on after row 100).
-    stamps = sorted(round(m.data[0] / 0.2) for m in steps if m.data[0] < 19.9)
-    assert stamps == sorted(list(range(100)) * 3)
-    assert all(len(m.data) == 7 for m in steps)
+    for axis_steps in steps.values():
+        assert [round(m.data[0] / 0.2) for m in axis_steps][:101] == list(range(101))
+        assert all(len(m.data) == 7 for m in axis_steps)
     # Three controllers at about 1 Hz of wall time (and one at each change of level).
     assert len(statuses) <= 3 * (wall + 1.5) + 9, (len(statuses), wall)
+
+
+def test_a_row_opens_with_the_setpoint_a_controller_reported_flying():
+    # In real time a row opens on the odometry and its step results come after: the set
+    # point flown from another publisher (8 m, the mission sent 5 m) must show in the new
+    # row, whatever the phase of the controllers' timers (the status line showed 5 m).
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    try:
+        scenario = launcher.held_scenario(START, replace(START, depth=5.0), 10.0)
+        mission = Mission(scenario, 0.2, 8, lockstep=False, from_topics=True,
+                          namespace=namespace(), context=context)
+        try:
+            for k in range(3):
+                stamp = conversions.time_message(k * 200_000_000)
+                mission._on_odom(conversions.state_to_odometry(VehicleState(), stamp))
+                mission._on_actuators(conversions.actuators_message(VehicleState(), stamp))
+                if k == 0:
+                    mission._on_step(2, step_message(0, StepResult(0.0, StepStatus.CONSTRAINED),
+                                                     8.0))
+            assert mission.rows == 3
+            assert mission.latest()[2].tolist() == [START.speed, START.heading, 8.0]
+        finally:
+            mission.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)

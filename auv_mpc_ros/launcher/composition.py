@@ -32,11 +32,12 @@ from auv_mpc_ros.core.config import DEFAULT_NAMESPACE, load_params
 from auv_mpc_ros.core.scenarios import Scenario, SETPOINT_NAMES
 from auv_mpc_ros.core.simulation import Trajectory
 from auv_mpc_ros.launcher.mission import Mission
-from auv_mpc_ros.launcher.run import Run, spin
+from auv_mpc_ros.launcher.run import drain, Run, spin
 from auv_mpc_ros.launcher.survey import add_guidance
 from auv_mpc_ros.nodes import qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
-from auv_mpc_ros.nodes.params import PLANT_NODE, spin_until
+from auv_mpc_ros.nodes.node_process import spin_until
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from rclpy.context import Context
 from rclpy.executors import Executor, SingleThreadedExecutor
@@ -161,9 +162,11 @@ def fly(context: Context, params_file: os.PathLike, scenario: Scenario, steps: i
 
 def run_in_process(run: Run, context: Context) -> float:
     """Run the four nodes and the mission on one executor here; return the wall time (s)."""
+    # The recorder first: it is matched to the mission's latched set points while the
+    # nodes are built (an in-process lockstep run may be over in 30 ms).
+    recorder = run.recorder(context)
     nodes, executor = compose(context, run.params_file, run.scenario, run.args.sim_time,
                               run.plant, run.args.namespace, run.capacity, run.args.executor)
-    recorder = run.recorder(context)
     if recorder is not None:
         nodes['bag_recorder'] = recorder
         executor.add_node(recorder)
@@ -173,6 +176,7 @@ def run_in_process(run: Run, context: Context) -> float:
             add_guidance(executor, nodes, context, run.params_file, run.survey,
                          run.args.sim_time, run.args.namespace)
         wall_time = spin(run, executor, nodes['mission'], nodes[PLANT_NODE])
+        drain(executor, run, nodes['mission'], recorder)
     finally:
         run.finish(nodes['mission'])
         close(executor, nodes)

@@ -40,9 +40,15 @@ from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from auv_mpc_ros.nodes.step_result import step_values
 from nav_msgs.msg import Odometry
 import numpy as np
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
+
+#: Steady seconds between two looks at the set points' readers before the state subscriptions.
+_READERS_POLL = 0.01
+_NO_WAIT = Duration(seconds=0)
 
 
 def held_scenario(initial: Setpoints, setpoints: Setpoints, duration: float) -> Scenario:
@@ -86,17 +92,23 @@ class Mission(Node):
     :param capacity: rows to preallocate (grows by doubling for open-ended runs).
     :param lockstep: the plant runs in lockstep (one odom per instant).
     :param from_topics: log from the topics instead of :meth:`on_instant`.
+    :param setpoint_readers: in lockstep from the topics, the readers each set-point
+        publisher waits for (and their acknowledgement of the set points) before the
+        mission subscribes to the plant's odometry: the
+        plant (waiting for its ``lockstep_subscribers``) starts once the controllers
+        of the other processes have their first set points (discovery can take seconds).
     """
 
     def __init__(self, scenario: Scenario, control_period: float, capacity: int,
                  lockstep: bool = True, from_topics: bool = False,
-                 namespace: str = qos.NAMESPACE, **kwargs):
+                 namespace: str = qos.NAMESPACE, setpoint_readers: int = 0, **kwargs):
         """Create the set-point publishers, the log and, if ``from_topics``, the subscriptions."""
         super().__init__('mission', namespace=namespace, start_parameter_services=False,
                          **kwargs)
         self.scenario = scenario
         self.control_period = control_period
         self.lockstep = lockstep
+        self._from_topics = from_topics
         self._setpoint_publishers = {
             axis: self.create_publisher(Float64, qos.SETPOINT_TOPICS[axis], qos.SETPOINT_QOS)
             for axis in AXES}
@@ -112,12 +124,12 @@ class Mission(Node):
         self.complete = 0       # rows fully logged
         self.final_state: Optional[np.ndarray] = None
         self._first_row_wall: Optional[float] = None
+        self._end_wall: Optional[float] = None
         self._odom_stamp = -1
         self._first_stamp: Optional[int] = None
         self._odom_by_stamp: Dict[int, np.ndarray] = {}
         self._actuators_by_stamp: Dict[int, tuple] = {}
         if from_topics:
-            self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom, qos.LOG_QOS)
             self.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
                                      qos.LOG_QOS)
             for j, axis in enumerate(AXES):
@@ -126,13 +138,31 @@ class Mission(Node):
                         Float64, qos.COMMAND_TOPICS[axis],
                         functools.partial(self._on_command, j), qos.COMMAND_QOS)
                 self.create_subscription(Float64MultiArray, qos.STEP_TOPICS[axis],
-                                         functools.partial(self._on_step, j), qos.LOG_QOS)
+                                         functools.partial(self._on_step, j), qos.STEP_LOG_QOS)
         self.publish_setpoints(0.0)
+        self._setpoint_readers = setpoint_readers if lockstep else 0
+        self._odom_timer = None
+        if from_topics and not self._subscribe_odom():
+            self._odom_timer = self.create_timer(_READERS_POLL, self._subscribe_odom,
+                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _subscribe_odom(self) -> bool:
+        """Subscribe to odom once the set points have reached their readers."""
+        # Matched is not enough: a late joiner's latched sample follows a heartbeat.  The
+        # actuators subscription is older: announced to the plant before this one.
+        if any(publisher.get_subscription_count() < self._setpoint_readers
+               or not publisher.wait_for_all_acked(_NO_WAIT)
+               for publisher in self._setpoint_publishers.values()):
+            return False
+        if self._odom_timer is not None:
+            self._odom_timer.cancel()
+        self.create_subscription(Odometry, qos.ODOM_TOPIC, self._on_odom, qos.LOG_QOS)
+        return True
 
     def publish_setpoints(self, t: float) -> None:
         """Publish the scheduled set points of ``t`` (s) that changed; never back in time."""
-        if t < self._published_time:
-            return
+        if t <= self._published_time:
+            return  # sampled already (in lockstep twice per instant: on results and on state)
         self._published_time = t
         setpoints = self.scenario.schedule.at(t)
         for name in SETPOINT_NAMES:
@@ -276,9 +306,35 @@ class Mission(Node):
             if answered.all():  # the plant is about to start t_(k+1)
                 self.publish_setpoints((row + 1) * self.control_period)
 
+    def results_pending(self, rows: int) -> bool:
+        """
+        Tell whether step results of row ``rows - 1`` are still to come (lockstep, topics).
+
+        A row is complete once the plant has had its commands; the results, on other
+        topics from other processes, may come after.
+        """
+        row = rows - 1
+        return (self._from_topics and self.lockstep and 0 <= row < self.rows
+                and not self._answered[row].all())
+
+    @property
+    def odom_stamp(self) -> int:
+        """Return the stamp (ns) of the newest odometry logged from the topic (-1: none)."""
+        return self._odom_stamp
+
+    def mark_end(self) -> None:
+        """End the flight (the launcher stops spinning): :meth:`flown_wall_time` stops."""
+        self._end_wall = time.monotonic()
+
     def flown_wall_time(self) -> float:
-        """Return the wall seconds since the first row (0 before it): the run without start-up."""
-        return 0.0 if self._first_row_wall is None else time.monotonic() - self._first_row_wall
+        """
+        Return the wall seconds from the first row (0 before it) to :meth:`mark_end` (or now).
+
+        The run without its start-up and without its shutdown (child processes ending).
+        """
+        if self._first_row_wall is None:
+            return 0.0
+        return (self._end_wall or time.monotonic()) - self._first_row_wall
 
     def latest(self) -> Optional[Tuple[float, np.ndarray, np.ndarray]]:
         """Return (time s, measured state, set points) of the newest row, None before the first."""

@@ -21,6 +21,7 @@ multi-process (:mod:`~auv_mpc_ros.launcher.processes`) modes.
 """
 
 import argparse
+import gc
 import math
 from pathlib import Path
 import sys
@@ -40,7 +41,8 @@ from auv_mpc_ros.core.simulation import control_steps
 from auv_mpc_ros.core.vehicle import Setpoints
 from auv_mpc_ros.launcher.mission import held_scenario, Mission, status_line
 from auv_mpc_ros.launcher.survey import Survey
-from auv_mpc_ros.nodes.params import PLANT_NODE
+from auv_mpc_ros.nodes.node_process import spin_until
+from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from auv_mpc_ros.nodes.qos import checked_namespace
 import numpy as np
@@ -51,6 +53,8 @@ from rclpy.executors import Executor
 STATUS_PERIOD = 1.0
 #: Most log rows preallocated (a longer run grows its log as it goes).
 PREALLOCATED_ROWS = 65536
+#: Wall seconds the mission and the bag recorder get to catch up after the run.
+DRAIN_TIMEOUT = 5.0
 
 
 def mission_scenario(args: argparse.Namespace, params: Mapping, plant: str) -> Scenario:
@@ -176,9 +180,26 @@ class Run:
                  if missing else ''), file=sys.stderr)
 
 
+def drain(executor: Executor, run: Run, mission: Mission,
+          recorder: Optional[BagRecorder]) -> None:
+    """
+    Spin until the mission has the results of its last row and ``recorder`` its state.
+
+    At most :data:`DRAIN_TIMEOUT` s.  The run ends on the mission's copy of a state;
+    the step results of the row it completes, the recorder's copy of it (and of what
+    came just before) and a latched set point of a run over in a few milliseconds
+    may still wait in the executor.
+    """
+    rows = mission.complete if run.steps is None else min(mission.complete, run.steps)
+    spin_until(executor, lambda: not mission.results_pending(rows) and (
+        recorder is None or (recorder.odom_stamp >= mission.odom_stamp
+                             and not recorder.missing_setpoints())), DRAIN_TIMEOUT)
+
+
 def spin(run: Run, executor: Executor, mission: Mission,
          plant: Optional[PlantSimulator] = None) -> float:
     """Spin until the run is done (or the plant stops); return the wall time (s)."""
+    gc.freeze()  # the nodes and modules live for the run: no collector scans them
     start = time.monotonic()
     while (rclpy.ok(context=mission.context) and not (plant is not None and plant.stopped)
            and not run.done(mission, time.monotonic() - start)):
@@ -186,5 +207,6 @@ def spin(run: Run, executor: Executor, mission: Mission,
         if not run.args.sim_time:
             mission.publish_setpoints(time.monotonic() - start)
         run.status(mission)
+    mission.mark_end()
     run.status(mission, force=True)
     return time.monotonic() - start
