@@ -31,7 +31,7 @@ import threading
 import time
 
 from auv_mpc_ros import launcher
-from auv_mpc_ros.core.config import default_params_file
+from auv_mpc_ros.core.config import default_params_file, load_params
 from auv_mpc_ros.core.controller import StepResult, StepStatus
 from auv_mpc_ros.core.scenarios import load_scenario
 from auv_mpc_ros.core.simulation import run_scenario
@@ -50,6 +50,7 @@ import pytest
 import rclpy
 import rclpy.node
 from std_msgs.msg import Float64MultiArray
+import yaml
 
 _namespaces = itertools.count()
 START = Setpoints(speed=1.54, heading=0.0, depth=0.0)
@@ -113,6 +114,28 @@ def test_the_events_executor_flies_the_same_trajectory():
     scenario = load_scenario('survey', 'remus100')
     single = fly(scenario, 100, 'remus100')
     assert single.same_as(fly(scenario, 100, 'remus100', executor_kind='events'))
+
+
+def test_in_a_current_the_speed_is_measured_through_the_water_like_headless(tmp_path):
+    # The speed set point is through the water: the launcher's metrics must see the
+    # plant's current as the headless simulator does, not report the speed over ground.
+    sections = yaml.safe_load(Path(default_params_file()).read_text())
+    plant = sections['/**/plant_simulator']['ros__parameters']
+    plant['current'].update(speed=0.3, direction=math.pi / 2)
+    params_file = tmp_path / 'current.yaml'
+    params_file.write_text(yaml.safe_dump(sections))
+    scenario = launcher.held_scenario(START, START, 20.0)
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    try:
+        flown = launcher.fly(context, params_file, scenario, 100, 'remus100', namespace())
+    finally:
+        rclpy.shutdown(context=context)
+    headless = run_scenario(scenario, 'remus100', params=load_params(params_file),
+                            through_odometry=True)
+    assert_equal_to_headless(flown, headless)
+    np.testing.assert_allclose(flown.current, [0.0, 0.3, 0.0], atol=1e-12)
+    np.testing.assert_array_equal(flown.output('speed'), headless.output('speed'))
 
 
 def launch(*arguments, **kwargs) -> subprocess.Popen:

@@ -26,6 +26,8 @@ the paper's plant and the controller's model are the same numbers.
 import math
 from typing import Any, Dict, Mapping, Optional
 
+import numpy as np
+
 from .actuators import ActuatorLimits
 from .linear_plant import LinearPlant
 from .models import speed_model
@@ -86,13 +88,25 @@ def _linear(params: Params, speed_params: Params) -> LinearPlant:
                        limits=actuator_limits(params), noise=_noise(params))
 
 
+def ocean_current(params: Params) -> OceanCurrent:
+    """Return the constant current of the ``current.*`` parameters (m/s, rad)."""
+    return OceanCurrent(speed=float(params.get('current.speed', 0.0)),
+                        direction=float(params.get('current.direction', 0.0)),
+                        vertical=float(params.get('current.vertical', 0.0)))
+
+
+def params_current(params: Params) -> np.ndarray:
+    """Return the NED current (m/s) of the plant ``params`` build; zero if it has none."""
+    if params.get('plant', 'remus100') != 'remus100':
+        return np.zeros(3)
+    return ocean_current(params).ned()
+
+
 def _remus100(params: Params, speed_params: Params) -> Remus100Plant:
-    current = OceanCurrent(speed=float(params.get('current.speed', 0.0)),
-                           direction=float(params.get('current.direction', 0.0)),
-                           vertical=float(params.get('current.vertical', 0.0)))
     vehicle = plant_vehicle(params)
     return Remus100Plant(dt=float(params.get('integration_step', 0.01)),
-                         parameters=vehicle.parameters, limits=vehicle.limits, current=current,
+                         parameters=vehicle.parameters, limits=vehicle.limits,
+                         current=ocean_current(params),
                          noise=_noise(params),
                          hydrodynamic_scale=float(params.get('hydrodynamic_scale', 1.0)))
 

@@ -41,7 +41,7 @@ from .mission import Mission
 from .plotting import plot_depth_profile, plot_track, plot_trajectory, write_csv
 from .run_files import write_json
 from .scenarios import AxisSchedule, Scenario, Schedule
-from .simulation import build_closed_loop, simulate, Trajectory
+from .simulation import build_closed_loop, plant_current, simulate, Trajectory
 from .vehicle import Setpoints, STATE_FIELDS, VehicleState
 
 #: Seconds added to a mission's estimated duration (turns, depth changes).
@@ -198,7 +198,7 @@ def run_mission(mission: Mission, plant_name: Optional[str] = None,
     guide.set_path(mission.waypoints)
     plant, autopilot, plant_name = build_closed_loop(params, plant_name, seed,
                                                      build_autopilot=build_autopilot)
-    current = plant_current(plant)
+    current = horizontal(plant_current(plant))
     if duration is None:
         duration = estimated_duration(build_legs(mission.waypoints, guide.settings.dive_angle),
                                       current, autopilot.control_period)
@@ -227,10 +227,9 @@ def replay_mission(mission: Mission, trajectory: Trajectory,
     return MissionRun.from_outputs(mission, trajectory, guide, outputs, current)
 
 
-def plant_current(plant) -> Tuple[float, float]:
-    """Return the horizontal current (north, east m/s) of a plant (0 for one without)."""
-    current = getattr(plant, 'current', None)
-    return (0.0, 0.0) if current is None else tuple(float(v) for v in current.ned()[:2])
+def horizontal(current: np.ndarray) -> Tuple[float, float]:
+    """Return the horizontal part (north, east m/s) of a NED current (m/s)."""
+    return float(current[0]), float(current[1])
 
 
 def legs_table(report: Mapping[str, Any]) -> str:

@@ -30,7 +30,7 @@ from typing import Dict, List, Mapping, Optional
 from auv_mpc_ros.core.autopilot import AXES, match_plant, node_name
 from auv_mpc_ros.core.config import DEFAULT_NAMESPACE, load_params
 from auv_mpc_ros.core.scenarios import Scenario, SETPOINT_NAMES
-from auv_mpc_ros.core.simulation import Trajectory
+from auv_mpc_ros.core.simulation import plant_current, Trajectory
 from auv_mpc_ros.launcher.mission import Mission
 from auv_mpc_ros.launcher.run import drain, Run, spin
 from auv_mpc_ros.launcher.survey import add_guidance
@@ -155,7 +155,8 @@ def fly(context: Context, params_file: os.PathLike, scenario: Scenario, steps: i
         start = time.monotonic()
         spin_until(executor, lambda: mission.complete >= steps or plant_node.stopped, timeout)
         return mission.trajectory(plant_node.params['plant'], plant_node.plant.dt,
-                                  time.monotonic() - start, steps)
+                                  time.monotonic() - start, steps,
+                                  plant_current(plant_node.plant))
     finally:
         close(executor, nodes)
 

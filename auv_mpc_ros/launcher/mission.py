@@ -344,12 +344,18 @@ class Mission(Node):
         return self._time[row], self._log['measured'][row], self._log['setpoints'][row]
 
     def trajectory(self, plant_name: str, plant_dt: float, wall_time: float,
-                   rows: Optional[int] = None) -> Trajectory:
-        """Return the first ``rows`` complete rows (default all) as a Trajectory."""
+                   rows: Optional[int] = None,
+                   current: Optional[np.ndarray] = None) -> Trajectory:
+        """
+        Return the first ``rows`` complete rows (default all) as a Trajectory.
+
+        :param current: the plant's NED current (m/s; default none), so that the speed
+            axis is measured through the water as headless.
+        """
         n = self.complete if rows is None else min(rows, self.complete)
         scenario = replace(self.scenario, duration=max(n, 1) * self.control_period)
         final = self._log['state'][n] if n < self.rows and self.lockstep else self.final_state
         return Trajectory(
             scenario=scenario, plant_name=plant_name, control_period=self.control_period,
             plant_dt=plant_dt, time=self._time[:n], final_state=final, wall_time=wall_time,
-            **head(self._log, n))
+            current=current, **head(self._log, n))

@@ -33,6 +33,7 @@ from auv_mpc_ros.core.autopilot import AXES, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import metrics_table, params_limits, run_report, \
     trajectory_metrics
+from auv_mpc_ros.core.plants import params_current
 from auv_mpc_ros.core.plotting import plot_trajectory, write_csv
 from auv_mpc_ros.core.run_files import check_writable, write_json
 from auv_mpc_ros.core.scenarios import load_scenario, Scenario, SETPOINT_NAMES
@@ -161,8 +162,10 @@ class Run:
         rows = mission.complete if self.steps is None else min(mission.complete, self.steps)
         if self.args.out is None or rows == 0:
             return
-        trajectory = mission.trajectory(self.plant, self.params[PLANT_NODE]['integration_step'],
-                                        mission.flown_wall_time(), rows)
+        plant_params = {**self.params[PLANT_NODE], 'plant': self.plant}
+        trajectory = mission.trajectory(self.plant, plant_params['integration_step'],
+                                        mission.flown_wall_time(), rows,
+                                        params_current(plant_params))
         self.args.out.mkdir(parents=True, exist_ok=True)
         limits = params_limits(self.params)
         write_csv(trajectory, self.args.out / 'trajectory.csv')

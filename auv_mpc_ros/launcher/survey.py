@@ -34,11 +34,11 @@ from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.guidance import build_legs
 from auv_mpc_ros.core.guide import guidance_settings, make_guide
 from auv_mpc_ros.core.mission import find_mission_file, load_mission, Mission as SurveyMission
-from auv_mpc_ros.core.plants import make_plant
+from auv_mpc_ros.core.plants import params_current
 from auv_mpc_ros.core.scenarios import Scenario
 from auv_mpc_ros.core.simulation import Trajectory
-from auv_mpc_ros.core.survey import estimated_duration, legs_table, mission_scenario, \
-    MissionRun, plant_current, replay_mission, start_setpoints, write_survey_files
+from auv_mpc_ros.core.survey import estimated_duration, horizontal, legs_table, \
+    mission_scenario, MissionRun, replay_mission, start_setpoints, write_survey_files
 from auv_mpc_ros.nodes import qos
 from auv_mpc_ros.nodes.guidance_node import GuidanceNode
 from auv_mpc_ros.nodes.param_schema import PLANT_NODE
@@ -85,7 +85,7 @@ class Survey:
         plant_params = dict(params[PLANT_NODE])
         if plant is not None:
             plant_params['plant'] = plant
-        current = plant_current(make_plant(plant_params, params.get(node_name('speed'))))
+        current = horizontal(params_current(plant_params))
         if duration is None:
             duration = estimated_duration(build_legs(mission.waypoints, settings.dive_angle),
                                           current, settings.period)

@@ -26,7 +26,7 @@ from typing import Optional
 
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.guide import guidance_settings
-from auv_mpc_ros.core.simulation import control_steps
+from auv_mpc_ros.core.simulation import control_steps, plant_current
 from auv_mpc_ros.core.survey import MissionRun
 from auv_mpc_ros.launcher.composition import close, compose
 from auv_mpc_ros.launcher.survey import add_guidance, Survey
@@ -56,7 +56,8 @@ def fly_survey(context: Context, params_file: os.PathLike, mission_file: os.Path
         start = time.monotonic()
         spin_until(executor, lambda: log.complete >= steps or plant_node.stopped, timeout)
         trajectory = log.trajectory(plant_node.params['plant'], plant_node.plant.dt,
-                                    time.monotonic() - start, steps)
+                                    time.monotonic() - start, steps,
+                                    plant_current(plant_node.plant))
         return survey.flown(trajectory, params)
     finally:
         close(executor, nodes)
