@@ -19,8 +19,10 @@ Usage: ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST python bench/bench_ros_lockstep
 [--duration 100] [--repeat 3]``.  Flies the survey scenario's opening (dive to
 30 m) on both plants with :func:`auv_mpc_ros.launcher.fly`, with each in-process
 executor, after one short warm-up run (numba compilation, DDS discovery), and
-prints the best of ``--repeat`` runs (node construction included) next to the
-headless simulator on the same scenario.  Then ``auv_mpc_launch --processes``
+prints the best of ``--repeat`` runs next to the headless simulator on the same
+scenario: the flight's real-time factor (from the first instant to the last, as
+the launcher's metrics.json counts it, which the target is for) and that of the
+whole call (building the nodes with their MPC designs, and tearing them down).  Then ``auv_mpc_launch --processes``
 once per plant: the real-time factor from its metrics.json (from the first
 logged instant: child start-up excluded) and the log rows it lost.
 """
@@ -33,6 +35,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from typing import Tuple
 
 from auv_mpc_ros.core.autopilot import node_name
 from auv_mpc_ros.core.config import default_params_file, load_params
@@ -52,8 +55,14 @@ def scenario_period() -> float:
     return load_params()[node_name('depth')]['control_period']
 
 
-def ros_wall_time(scenario, steps: int, plant: str, namespace: str, executor: str) -> float:
-    """Wall seconds of one in-process lockstep run of ``steps`` control instants."""
+def ros_wall_time(scenario, steps: int, plant: str, namespace: str,
+                  executor: str) -> Tuple[float, float]:
+    """
+    Wall seconds of one in-process lockstep run of ``steps`` control instants.
+
+    :return: (the flight alone, as the launcher's real-time factor counts it; the whole
+        call, with building the nodes and their MPC designs and tearing them down).
+    """
     context = Context()
     rclpy.init(context=context)
     try:
@@ -65,7 +74,7 @@ def ros_wall_time(scenario, steps: int, plant: str, namespace: str, executor: st
         rclpy.shutdown(context=context)
     if trajectory.n_steps != steps:
         raise RuntimeError(f'{plant}: only {trajectory.n_steps} of {steps} instants completed')
-    return wall
+    return trajectory.wall_time, wall
 
 
 def processes_run(plant: str, duration: float) -> tuple:
@@ -88,18 +97,21 @@ def main() -> None:
     parser.add_argument('--repeat', type=int, default=3)
     args = parser.parse_args()
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    print(f'{"plant":10s} {"executor":9s} {"wall":>8s} {"x real time":>12s} {"headless":>9s}')
+    print(f'{"plant":10s} {"executor":9s} {"flight":>8s} {"x real time":>12s} '
+          f'{"with build":>11s} {"headless":>9s}')
     for plant in ('linear', 'remus100'):
         scenario = load_scenario('survey', plant)
         steps = control_steps(args.duration, scenario_period())
         headless = run_scenario(scenario, plant, duration=args.duration)
         for executor in EXECUTORS:
             ros_wall_time(scenario, 10, plant, f'/bench_{plant}_warmup', executor)
-            wall = min(ros_wall_time(scenario, steps, plant, f'/bench_{plant}_{i}', executor)
-                       for i in range(args.repeat))
-            verdict = 'ok' if args.duration / wall >= TARGET else f'below {TARGET:.0f}x'
-            print(f'{plant:10s} {executor:9s} {wall:6.2f} s {args.duration / wall:11.1f}x '
-                  f'{headless.real_time_factor:8.0f}x  ({verdict})')
+            flight, whole = min(
+                ros_wall_time(scenario, steps, plant, f'/bench_{plant}_{i}', executor)
+                for i in range(args.repeat))
+            verdict = 'ok' if args.duration / flight >= TARGET else f'below {TARGET:.0f}x'
+            print(f'{plant:10s} {executor:9s} {flight:6.2f} s {args.duration / flight:11.1f}x '
+                  f'{args.duration / whole:10.1f}x {headless.real_time_factor:8.0f}x  '
+                  f'({verdict})')
     for plant in ('linear', 'remus100'):
         factor, lost = processes_run(plant, args.duration)
         verdict = 'ok' if factor >= TARGET_PROCESSES else f'below {TARGET_PROCESSES:.0f}x'
