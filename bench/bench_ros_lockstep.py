@@ -22,9 +22,10 @@ executor, after one short warm-up run (numba compilation, DDS discovery), and
 prints the best of ``--repeat`` runs next to the headless simulator on the same
 scenario: the flight's real-time factor (from the first instant to the last, as
 the launcher's metrics.json counts it, which the target is for) and that of the
-whole call (building the nodes with their MPC designs, and tearing them down).  Then ``auv_mpc_launch --processes``
-once per plant: the real-time factor from its metrics.json (from the first
-logged instant: child start-up excluded) and the log rows it lost.
+whole call (building the nodes with their MPC designs, and tearing them down).
+Then ``auv_mpc_launch --processes`` once per plant: the real-time factor from its
+metrics.json (from the first logged instant: child start-up excluded) and the
+log rows it lost.
 """
 
 import argparse
