@@ -14,16 +14,14 @@
 
 """Autopilot quality (issue 8): fin reversals, currents, the speed loop, unreachable set points."""
 
-from functools import lru_cache
 import math
 
 from auv_mpc_ros.core.autopilot import controller_from_params, match_plant, node_name
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.metrics import hold_excursion, manoeuvre_reversals, params_limits, \
-    reversals, trajectory_metrics
-from auv_mpc_ros.core.simulation import run_scenario
+from auv_mpc_ros.core.metrics import hold_excursion, manoeuvre_reversals, reversals
 import numpy as np
 import pytest
+from quality_runs import flown
 
 CROSS_CURRENT = {'current.speed': 0.3, 'current.direction': math.pi / 2}
 NOMUNK = {'vehicle': 'remus100-nomunk'}
@@ -33,18 +31,6 @@ VARIANTS = {'remus100': {}, 'scale 0.8': {'hydrodynamic_scale': 0.8},
             'nomunk in a cross current': dict(NOMUNK, **CROSS_CURRENT)}
 #: Swing below which a fin's turning point is no reversal (1 % of the +/-0.237 rad range).
 FIN_DEAD_BAND = 0.01 * 2 * 0.237
-
-
-def flown(scenario, plant_params=None, duration=None):
-    return _flown(scenario, tuple(sorted((plant_params or {}).items())), duration)
-
-
-@lru_cache(maxsize=None)
-def _flown(scenario, plant_items, duration):
-    params = load_params()
-    params['plant_simulator'].update(dict(plant_items))
-    trajectory = run_scenario(scenario, params=params, duration=duration)
-    return trajectory, trajectory_metrics(trajectory, params_limits(params))
 
 
 def dive_and_level_off_reversals(trajectory):

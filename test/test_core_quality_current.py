@@ -14,34 +14,20 @@
 
 """Issue 8, currents: the speed set point is through the water; turns in a current."""
 
-from functools import lru_cache
 import math
 
-from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.current import CurrentObserver, STRAIGHT_YAW_RATE
-from auv_mpc_ros.core.metrics import hold_excursion, params_limits, trajectory_metrics
-from auv_mpc_ros.core.simulation import run_scenario
+from auv_mpc_ros.core.metrics import hold_excursion
 from auv_mpc_ros.core.vehicle import VehicleState
 import numpy as np
 import pytest
+from quality_runs import flown
 
 CROSS_CURRENT = {'current.speed': 0.3, 'current.direction': math.pi / 2}
 CURRENT_VARIANTS = {'remus100': CROSS_CURRENT,
                     'scale 0.8': dict(CROSS_CURRENT, hydrodynamic_scale=0.8),
                     'scale 1.2': dict(CROSS_CURRENT, hydrodynamic_scale=1.2),
                     'nomunk': dict(CROSS_CURRENT, vehicle='remus100-nomunk')}
-
-
-@lru_cache(maxsize=None)
-def _flown(scenario, plant_items, duration):
-    params = load_params()
-    params['plant_simulator'].update(dict(plant_items))
-    trajectory = run_scenario(scenario, params=params, duration=duration)
-    return trajectory, trajectory_metrics(trajectory, params_limits(params))
-
-
-def flown(scenario, plant_params, duration=None):
-    return _flown(scenario, tuple(sorted(plant_params.items())), duration)
 
 
 def heading_excursion(trajectory):
