@@ -277,7 +277,9 @@ def test_ranges_come_from_the_vehicle_envelope(context, name, node_name_, value)
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_while_the_node_is_built_ends_it_at_once(signum):
     # ros2 launch's Ctrl-C while the controllers build their MPC designs (seconds at load
-    # 11): the node must stop then, not once built (launch escalated to SIGTERM after 5 s).
+    # 11): the node must stop then, not once built (launch escalated to SIGTERM after 5 s),
+    # and as cleanly as a node stopped while it spins (exit 0: launch says "finished
+    # cleanly", not "process has died").
     script = ('import os, signal, sys, time\n'
               'from auv_mpc_ros.nodes.node_process import run_node\n'
               'def slow_node():\n'
@@ -287,5 +289,5 @@ def test_a_signal_while_the_node_is_built_ends_it_at_once(signum):
               'sys.exit(run_node(slow_node, "slow_node"))\n')
     process = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
                              timeout=60)
-    assert process.returncode == 128 + signum, process.stderr
+    assert process.returncode == 0, process.stderr
     assert 'Traceback' not in process.stderr, process.stderr

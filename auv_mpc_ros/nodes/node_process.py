@@ -45,10 +45,6 @@ _STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 class _Interrupted(BaseException):
     """A stop signal while the node is built (a BaseException: no handler swallows it)."""
 
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
-
 
 def params_files(args: Optional[Sequence[str]] = None) -> List[str]:
     """Return the ``--params-file`` paths among the ROS arguments of ``args`` (or sys.argv)."""
@@ -123,12 +119,13 @@ def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
     or in a garbage-collected rclpy Task's ``__del__``, which prints
     "Exception ignored ... Traceback") and shut the context down under a
     running callback.  A signal while ``factory()`` still builds the node ends
-    the build at once, with exit code 128 + the signal (no traceback).
+    the build at once, and like a signal while it spins with exit code 0 (a stop
+    asked for; ``ros2 launch`` reports it as a clean finish), no traceback.
     """
     stop = []
 
     def interrupt(signum: int, frame) -> None:
-        raise _Interrupted(signum)
+        raise _Interrupted(signal.Signals(signum).name)
 
     # While the node is built (its MPC designs take seconds on a loaded machine) a signal
     # ends the build at once; once it spins, a signal only sets the flag.
@@ -146,8 +143,8 @@ def run_node(factory: Callable[..., Node], name: str, args=None) -> int:
             signal.signal(signum, lambda *_: stop.append(True))
         while not stop and rclpy.ok():
             executor.spin_once(timeout_sec=_STOP_POLL)
-    except _Interrupted as interrupted:
-        return 128 + interrupted.signum
+    except _Interrupted:
+        return 0
     except (OSError, ValueError, _rclpy.RCLError, InvalidNamespaceException,
             InvalidNodeNameException) as error:  # ParameterError is a ValueError
         print(f'{name}: {error_line(error)}', file=sys.stderr)
