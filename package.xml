@@ -32,13 +32,15 @@
        `pip install daqp rosbags "dask[distributed]" pyarrow`.
        DAQP is the QP solver (chosen by bench/bench_qp.py); rosbags writes the MCAP bags of
        `auv_mpc_launch --bag` and `auv_mpc_sim --bag`; Dask distributed runs
-       `auv_mpc_campaign` and pyarrow writes its Parquet results table. -->
+       `auv_mpc_campaign` and pyarrow writes its Parquet results table.  The tests also take
+       clarabel from pip (`pip install clarabel`: the second QP solver of the QP fixtures).
+       Installing compiles the plant kernels ahead of time with numba.pycc if a C compiler is
+       there (auv_mpc_ros/core/kernels.py); without one numba compiles them at first use. -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
-  <test_depend>python3-clarabel-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>
