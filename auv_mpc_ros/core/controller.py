@@ -399,7 +399,9 @@ class Controller:
             self._previous_input = limits.start_input(applied_input)
         u_prev = self._previous_input
         # NaN and inf fail these comparisons too; below 1e100 nothing downstream can overflow.
-        if state.shape != (self.model.n_states,) or not np.abs(state).max() < IMPLAUSIBLE \
+        # (Python floats: a 4-element numpy reduction costs more than the whole check.)
+        if state.shape != (self.model.n_states,) \
+                or not all(abs(value) < IMPLAUSIBLE for value in state.tolist()) \
                 or not abs(setpoint) < IMPLAUSIBLE:
             return StepResult(u_prev, StepStatus.FALLBACK, solve_time=time.perf_counter() - start,
                               message='non-finite or implausible state or set point: input held')
