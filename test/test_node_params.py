@@ -280,11 +280,16 @@ def test_a_signal_while_the_node_is_built_ends_it_at_once(signum):
     # 11): the node must stop then, not once built (launch escalated to SIGTERM after 5 s),
     # and as cleanly as a node stopped while it spins (exit 0: launch says "finished
     # cleanly", not "process has died").
+    # The build is Python work, as the MPC designs are: a signal that the kernel hands to
+    # another thread of the process (rclpy's, DDS's) is run by the main thread at its next
+    # bytecode, which one long sleep would postpone for its whole length.
     script = ('import os, signal, sys, time\n'
               'from auv_mpc_ros.nodes.node_process import run_node\n'
               'def slow_node():\n'
               f'    os.kill(os.getpid(), {int(signum)})\n'
-              '    time.sleep(600)\n'
+              '    deadline = time.monotonic() + 50.0\n'
+              '    while time.monotonic() < deadline:\n'
+              '        time.sleep(0.01)\n'
               '    sys.exit("the build went on after the signal")\n'
               'sys.exit(run_node(slow_node, "slow_node"))\n')
     process = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
