@@ -202,33 +202,30 @@ def test_absurd_but_finite_measurements_never_produce_a_nan_command():
     assert result.status is StepStatus.FALLBACK
 
 
-def test_a_qp_reported_infeasible_is_retried_with_the_proximal_iteration(monkeypatch):
+def report_infeasible(monkeypatch, failures: int) -> list:
+    """Make DAQP report its first ``failures`` QPs infeasible; return the calls' kwargs."""
     real_solve = controller_module.daqp.solve
     calls = []
 
-    def fails_once(*args, **kwargs):
+    def failing(*args, **kwargs):
         calls.append(kwargs)
-        if len(calls) == 1:
+        if len(calls) <= failures:
             return np.zeros(args[0].shape[0]), 0.0, -1, {'lam': np.zeros(args[3].size)}
         return real_solve(*args, **kwargs)
 
-    monkeypatch.setattr(controller_module.daqp, 'solve', fails_once)
+    monkeypatch.setattr(controller_module.daqp, 'solve', failing)
+    return calls
+
+
+def test_a_qp_reported_infeasible_is_retried_with_the_proximal_iteration(monkeypatch):
+    calls = report_infeasible(monkeypatch, 1)
     result = axis_controller('depth').step([0.0, 0.0, 0.0, 0.0], 100.0)
     assert len(calls) == 2 and 'eps_prox' in calls[1]
     assert result.status is StepStatus.CONSTRAINED
 
 
 def test_a_failing_state_constrained_qp_falls_back_to_the_input_limits_only(monkeypatch):
-    real_solve = controller_module.daqp.solve
-    calls = []
-
-    def fails_twice(*args, **kwargs):
-        calls.append(kwargs)
-        if len(calls) <= 2:  # the full QP and its proximal retry
-            return np.zeros(args[0].shape[0]), 0.0, -1, {'lam': np.zeros(args[3].size)}
-        return real_solve(*args, **kwargs)
-
-    monkeypatch.setattr(controller_module.daqp, 'solve', fails_twice)
+    calls = report_infeasible(monkeypatch, 2)  # the full QP and its proximal retry
     controller = axis_controller('depth')
     result = controller.step([0.0, 0.0, 0.0, 0.0], 100.0)
     assert len(calls) == 3 and 'eps_prox' in calls[1]
