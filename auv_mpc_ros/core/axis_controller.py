@@ -232,10 +232,7 @@ class AxisController:
                 if other is not scheduled and nearest in other:  # another design's twin
                     nearest = scheduled[other.index(nearest)]
         if nearest is not self.controller:
-            if command_filter is None:  # (a classical law has no hold designs)
-                nearest.take_memory(self.controller)
-            else:
-                nearest.take_memory(self.controller, self._hand_over_filter(filtered))
+            nearest.take_memory(self.controller, self._hand_over_filter(filtered))
             self.controller = nearest
         estimator = self.estimator
         if not filtered:
@@ -266,9 +263,11 @@ class AxisController:
 
         Into the filtered design: the filter starts at rest at the command in force
         (v = f, bumpless).  Out of it: the next design continues from the command
-        the servo was given.
+        the servo was given.  Without a filtered design: None.
         """
         command_filter = self._filter
+        if command_filter is None:
+            return None
         unscheduled, scheduled = self._filtered_designs
         inside = self.controller is unscheduled or self.controller in scheduled
         if filtered and not inside:

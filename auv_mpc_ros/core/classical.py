@@ -223,9 +223,15 @@ class ClassicalLaw:
         self._previous_input = previous_input
         self._started = False
 
-    def take_memory(self, other: 'ClassicalLaw') -> None:
-        """Continue from ``other``'s integrators, reference and input (speed schedule)."""
-        self._previous_input = other._previous_input
+    def take_memory(self, other: 'ClassicalLaw', previous_input: Optional[float] = None) -> None:
+        """
+        Continue from ``other``'s integrators, reference and input (speed schedule).
+
+        :param previous_input: the input to continue from instead of ``other``'s
+            (input unit), as the MPC's ``take_memory`` takes it.
+        """
+        self._previous_input = other._previous_input if previous_input is None \
+            else previous_input
         self._started = other._started
         self._copy_memory(other)
 
