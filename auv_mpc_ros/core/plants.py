@@ -88,6 +88,11 @@ def _linear(params: Params, speed_params: Params) -> LinearPlant:
                        limits=actuator_limits(params), noise=_noise(params))
 
 
+def plant_name(params: Params) -> str:
+    """Return the ``plant`` parameter (default ``remus100``)."""
+    return params.get('plant', 'remus100')
+
+
 def ocean_current(params: Params) -> OceanCurrent:
     """Return the constant current of the ``current.*`` parameters (m/s, rad)."""
     return OceanCurrent(speed=float(params.get('current.speed', 0.0)),
@@ -97,7 +102,7 @@ def ocean_current(params: Params) -> OceanCurrent:
 
 def params_current(params: Params) -> np.ndarray:
     """Return the NED current (m/s) of the plant ``params`` build; zero if it has none."""
-    if params.get('plant', 'remus100') != 'remus100':
+    if plant_name(params) != 'remus100':  # the linear plant has no current
         return np.zeros(3)
     return ocean_current(params).ned()
 
@@ -127,7 +132,7 @@ def make_plant(params: Params, speed_params: Optional[Params] = None) -> Plant:
         Ignored by ``remus100``.
     :return: a :class:`LinearPlant` or :class:`Remus100Plant`, not yet reset.
     """
-    name = params.get('plant', 'remus100')
+    name = plant_name(params)
     if name not in PLANTS:
         raise ValueError(f'unknown plant {name!r}; valid choices: {sorted(PLANTS)}')
     return PLANTS[name](params, speed_params if speed_params is not None else {})
