@@ -24,11 +24,19 @@ Identification figures: recovery of remus100's own linearisation, and identified
 2. remus100-nomunk and remus100 at hydrodynamic_scale 0.6 and 1.5, identified
    (noise-free) at 1.0 and 1.54 m/s: the survey and the 100 m dive flown with the
    shipped models (remus100's own linearisation and surge model, whatever the
-   vehicle) and with the identified ones: 2 % settling of depth and heading, depth
-   overshoot, stern-plane and rudder reversals (sign changes of the command moves
-   above 0.1 deg), max |pitch|; the dive's bound (the 98 m into the 2 % band at the
-   steepest steady descent, :mod:`auv_mpc_ros.core.dive_bound`) and whether the
-   identified dive settles within 1.1x of it.
+   vehicle), with the variant's exact linearisation at the identified speeds (what
+   a perfect identification gives: where the identified models lose, the design
+   does, not the identification) and with the identified ones: 2 % settling of
+   depth and heading, depth overshoot, stern-plane and rudder reversals (sign
+   changes of the command moves above 0.1 deg), max |pitch| and its excess over
+   the depth MPC's pitch limit (the figure compared: a pitch-limited dive is
+   fastest at the limit, so a lower pitch within it is no merit); the dive's bound
+   (the 98 m into the 2 % band at the steepest steady descent,
+   :mod:`auv_mpc_ros.core.dive_bound`) and whether the identified dive settles
+   within 1.1x of it.
+3. The 100 m dive on hydrodynamic_scale 1.5 flown with remus100's linearisation
+   at several hydrodynamic scales of the model: how the figures depend on the
+   direction of a model error.
 
 Prints tables; asserts nothing.  Run: .venv/bin/python bench/bench_identify.py
 (about 3 minutes on a quiet machine).
@@ -46,13 +54,14 @@ from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.dive_bound import steepest_descent
-from auv_mpc_ros.core.identification import STRUCTURES
+from auv_mpc_ros.core.identification import AxisFit, STRUCTURES
 from auv_mpc_ros.core.identification_experiment import (
     Excitation, experiment_controllers, run_experiment)
 from auv_mpc_ros.core.identification_fit import held_out_fit, identify
-from auv_mpc_ros.core.identified_models import params_document
+from auv_mpc_ros.core.identified_models import (
+    identified_params, models_document, params_document)
 from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
-from auv_mpc_ros.core.plants import make_plant
+from auv_mpc_ros.core.plants import actuator_limits, make_plant
 from auv_mpc_ros.core.remus100 import linearise
 from auv_mpc_ros.core.simulation import run_scenario
 import numpy as np
@@ -157,6 +166,16 @@ def reversals(command: np.ndarray) -> int:
     return int(np.count_nonzero(np.diff(signs)))
 
 
+PITCH, PITCH_EXCESS = 'max |pitch| deg', 'over pitch limit deg'
+#: The figures compared (smaller is no worse).  max |pitch| only by its excess over the
+#: depth MPC's pitch limit: the dive is pitch-limited, so holding the limit is the fastest
+#: descent, and a lower pitch within it (a model that overrates the stern plane) no merit.
+COMPARED = ('depth settle s', 'heading settle s', 'depth overshoot m', 'stern reversals',
+            'rudder reversals', PITCH_EXCESS)
+#: The models flown on each variant: remus100's, the variant's exact ones, the identified.
+SOURCES = ('shipped', 'exact', 'identified')
+
+
 def fly(params, scenario: str, dive_duration: float = 300.0) -> Dict[str, float]:
     """Fly ``scenario`` with ``params`` (the dive for ``dive_duration`` s); the figures."""
     trajectory = run_scenario(scenario, 'remus100', params,
@@ -167,7 +186,35 @@ def fly(params, scenario: str, dive_duration: float = 300.0) -> Dict[str, float]
             'depth overshoot m': metrics['depth'].overshoot,
             'stern reversals': reversals(trajectory.command('depth')),
             'rudder reversals': reversals(trajectory.command('steering')),
-            'max |pitch| deg': math.degrees(np.abs(trajectory.field('pitch')).max())}
+            **pitch_figures(trajectory.field('pitch'),
+                            params['depth_controller']['limits.pitch_max'])}
+
+
+def pitch_figures(pitch: np.ndarray, pitch_max: float) -> Dict[str, float]:
+    """Return max |pitch| and its excess over ``pitch_max`` (0 within it), in deg."""
+    largest = math.degrees(float(np.abs(pitch).max()))
+    return {PITCH: largest, PITCH_EXCESS: max(0.0, largest - math.degrees(pitch_max))}
+
+
+def linearised_params(params, plant_params, speeds, path: Path):
+    """
+    Return ``params`` flying the linearisation of the plant of ``plant_params``.
+
+    Its steering and depth models at ``speeds`` (m/s), with its fin lag, written to
+    ``path`` as an identified-models file so that ``match_plant`` keeps them (it gives
+    a vehicle the linearisation of its vehicle file, without the hydrodynamic_scale).
+    """
+    plant = make_plant(plant_params)
+    lag = actuator_limits(plant_params).fin_time_constant
+    fits = {axis: {} for axis in ('steering', 'depth')}
+    for speed in speeds:
+        for axis, model in linearise(plant, speed).items():
+            fits[axis][speed] = AxisFit(
+                axis=axis, speed=speed, model=model, actuator_time_constant=lag,
+                actuator_rate=math.inf, parameters={}, intervals={}, fit={}, poles=np.array([]),
+                zeros=np.array([]), warnings=(), held_out={})
+    path.write_text(yaml.safe_dump(models_document(fits, {'data': 'linearised'})))
+    return identified_params(params, fits, path)
 
 
 def shipped_params(params, folder: Path):
@@ -175,28 +222,28 @@ def shipped_params(params, folder: Path):
     Return ``params`` flying remus100's shipped models on whatever vehicle the plant is.
 
     remus100's linearisation at the schedule speeds (steering, depth) and its surge
-    model, written as an identified-models file so that ``match_plant`` keeps them
-    (it would give every vehicle its own exact linearisation, which a user's real
-    vehicle does not have).
+    model, whatever the vehicle (a user's real vehicle has no exact linearisation).
     """
-    from auv_mpc_ros.core.identification import AxisFit
-    from auv_mpc_ros.core.identified_models import identified_params, models_document
     speeds = params['steering_controller']['model.schedule_speeds']
-    nominal = make_plant({'plant': 'remus100'})
-    fits = {axis: {} for axis in ('steering', 'depth')}
-    for speed in speeds:
-        for axis, model in linearise(nominal, speed).items():
-            fits[axis][speed] = AxisFit(
-                axis=axis, speed=speed, model=model, actuator_time_constant=0.1,
-                actuator_rate=math.inf, parameters={}, intervals={}, fit={}, poles=np.array([]),
-                zeros=np.array([]), warnings=(), held_out={})
-    path = folder / 'shipped_models.yaml'
-    path.write_text(yaml.safe_dump(models_document(fits, {'data': 'remus100 linearised'})))
-    shipped = identified_params(params, fits, path)
+    shipped = linearised_params(params, {'plant': 'remus100'}, speeds,
+                                folder / 'shipped_models.yaml')
     shipped['speed_controller'].update({
         'model.source': 'identified', 'model.mass': 31.41, 'model.drag_coefficient': 1.62,
         'model.damping': 2 * 1.62 * 1.54, 'model.actuator_time_constant': 0.5})
     return shipped
+
+
+def exact_params(params, identified, folder: Path):
+    """
+    Return ``identified`` with the variant's exact fin models at the identified speeds.
+
+    The linearisation of the very plant flown (its vehicle file and hydrodynamic_scale);
+    the speed model stays the identified one, so the fin models alone differ.
+    """
+    exact = linearised_params(params, params['plant_simulator'],
+                              identified['depth_controller']['model.schedule_speeds'],
+                              folder / 'exact_models.yaml')
+    return {**exact, 'speed_controller': dict(identified['speed_controller'])}
 
 
 def dive_bound(params) -> float:
@@ -207,12 +254,16 @@ def dive_bound(params) -> float:
     return descent.time_bound(98.0)
 
 
+def variant_params(base, label: str):
+    """Return the params ``base`` with the plant of variant ``label``."""
+    return {**base, 'plant_simulator': {**base['plant_simulator'], **VARIANTS[label]}}
+
+
 def comparison(labels=tuple(VARIANTS)) -> None:
-    """Print the shipped-vs-identified table of each variant, and the dive bound."""
+    """Print the shipped / exact / identified table of each variant, and the dive bound."""
     base = load_params()
     for label in labels:
-        change = VARIANTS[label]
-        params = {**base, 'plant_simulator': {**base['plant_simulator'], **change}}
+        params = variant_params(base, label)
         with tempfile.TemporaryDirectory() as folder:
             variant = Path(folder) / 'params.yaml'
             _write_params(params, variant)
@@ -223,27 +274,61 @@ def comparison(labels=tuple(VARIANTS)) -> None:
             if code != 0:
                 print(f'\n== {label}: identification failed')
                 continue
+            identified = load_params(out / 'identified_params.yaml')
             flown = {'shipped': shipped_params(params, Path(folder)),
-                     'identified': load_params(out / 'identified_params.yaml')}
+                     'exact': exact_params(params, identified, Path(folder)),
+                     'identified': identified}
             bound = dive_bound(match_plant(params, 'remus100'))
             dive = max(300.0, 10.0 * math.ceil(0.15 * bound))  # 1.5x the bound, whole seconds
-            table = {(scenario, source): fly(values, scenario, dive)
-                     for scenario in SCENARIOS for source, values in flown.items()}
-            print(f'\n== {label}: 100 m dive bound {bound:.0f} s (1.1x = {1.1 * bound:.0f} s; '
-                  'the steepest steady descent, core/dive_bound.py)')
-            names = list(next(iter(table.values())))
-            print(f'{"scenario":>12} {"models":>10} ' + ' '.join(f'{n:>17}' for n in names))
-            for (scenario, source), figures in table.items():
-                print(f'{scenario:>12} {source:>10} ' + ' '.join(
-                    f'{_cell(figures[name]):>17}' for name in names))
-            for scenario in SCENARIOS:
-                better = [name for name in names if _better(
-                    table[scenario, 'identified'][name], table[scenario, 'shipped'][name])]
-                print(f'{scenario:>12} identified no worse on {len(better)}/{len(names)}: '
-                      + ', '.join(better))
-            settle = table['paper-depth', 'identified']['depth settle s']
-            verdict = 'yes' if settle is not None and settle <= 1.1 * bound else 'no'
-            print(f'  identified dive settles within 1.1x the bound: {verdict}')
+            table = {(scenario, source): fly(flown[source], scenario, dive)
+                     for scenario in SCENARIOS for source in SOURCES}
+        print(f'\n== {label}: 100 m dive bound {bound:.0f} s (1.1x = {1.1 * bound:.0f} s; '
+              'the steepest steady descent, core/dive_bound.py)')
+        _print_table(table)
+        for scenario in SCENARIOS:
+            for other in ('shipped', 'exact'):
+                better = no_worse(table[scenario, 'identified'], table[scenario, other])
+                print(f'{scenario:>12} identified no worse than {other} on '
+                      f'{len(better)}/{len(COMPARED)}: ' + ', '.join(better))
+        settle = table['paper-depth', 'identified']['depth settle s']
+        verdict = 'yes' if settle is not None and settle <= 1.1 * bound else 'no'
+        print(f'  identified dive settles within 1.1x the bound: {verdict}')
+
+
+def model_error(label: str = 'scale 1.5', scales=(0.8, 1.0, 1.2, 1.5, 1.8)) -> None:
+    """
+    Print the 100 m dive on variant ``label`` flown with remus100's models at ``scales``.
+
+    The steering and depth models are remus100's linearisation at hydrodynamic_scale
+    ``scale`` (the schedule speeds; the surge model remus100's): how settling, overshoot
+    and the pitch excess of one design follow the direction of the model's error.
+    """
+    base = load_params()
+    params = variant_params(base, label)
+    speeds = params['steering_controller']['model.schedule_speeds']
+    rows = {}
+    with tempfile.TemporaryDirectory() as folder:
+        speed_model = shipped_params(params, Path(folder))['speed_controller']
+        for scale in scales:
+            flown = linearised_params(params, {'plant': 'remus100', 'hydrodynamic_scale': scale},
+                                      speeds, Path(folder) / f'scale_{scale:g}.yaml')
+            rows['paper-depth', f'x {scale:g}'] = fly(
+                {**flown, 'speed_controller': speed_model}, 'paper-depth')
+    print(f'\n== {label}: the 100 m dive with remus100 models at hydrodynamic_scale x')
+    _print_table(rows)
+
+
+def _print_table(table) -> None:
+    names = list(next(iter(table.values())))
+    print(f'{"scenario":>12} {"models":>10} ' + ' '.join(f'{n:>17}' for n in names))
+    for (scenario, source), figures in table.items():
+        print(f'{scenario:>12} {source:>10} ' + ' '.join(
+            f'{_cell(figures[name]):>17}' for name in names))
+
+
+def no_worse(figures: Dict[str, float], reference: Dict[str, float]) -> list:
+    """Return the names of :data:`COMPARED` on which ``figures`` are no worse."""
+    return [name for name in COMPARED if _better(figures[name], reference[name])]
 
 
 def _better(identified, shipped) -> bool:
@@ -260,7 +345,7 @@ def _write_params(params, path: Path) -> None:
 def _cell(value) -> str:
     if value is None:
         return '-'
-    return f'{value:.3g}' if isinstance(value, float) else str(value)
+    return f'{value:.4g}' if isinstance(value, float) else str(value)
 
 
 if __name__ == '__main__':
@@ -268,3 +353,4 @@ if __name__ == '__main__':
     for seconds in (Excitation().duration, 2000.0):
         recovery('shipped', seconds)
     comparison()
+    model_error()
