@@ -33,7 +33,7 @@ from pathlib import Path
 import sys
 from typing import Dict, Optional, Sequence
 
-from auv_mpc_ros.core.autopilot import Autopilot, match_plant, node_name
+from auv_mpc_ros.core.autopilot import Autopilot, AXIS_SPECS, match_plant, node_name
 from auv_mpc_ros.core.config import DEFAULT_NAMESPACE, load_params
 from auv_mpc_ros.core.identification import AXES, FitSettings, IdentificationError
 from auv_mpc_ros.core.identification_experiment import (
@@ -122,11 +122,10 @@ def _experiment_params(args: argparse.Namespace) -> Dict[str, Dict]:
     return params
 
 
-def _segments(args: argparse.Namespace, params: Dict[str, Dict]):
+def _segments(args: argparse.Namespace, params: Dict[str, Dict], matched: Dict[str, Dict]):
     if args.csv is not None:
         return segments_from_csv(args.csv, args.axes), {'data': str(args.csv)}
     plant_params = params['plant_simulator']
-    matched = match_plant(experiment_controllers(params), plant_params['plant'])
     speeds = args.speeds or params[node_name('steering')].get('model.schedule_speeds', [1.54])
     limits = {axis: (matched[node_name(axis)]['limits.input_min'],
                      matched[node_name(axis)]['limits.input_max']) for axis in AXES}
@@ -190,8 +189,15 @@ def _run(args: argparse.Namespace) -> int:
     if args.ros and args.csv is not None:
         raise ValueError('--ros and --csv exclude each other')
     params = _experiment_params(args)
-    segments, provenance = _segments(args, params)
-    fits = identify(segments, FitSettings(window=args.window))
+    flown = match_plant(experiment_controllers(params), params['plant_simulator']['plant'])
+    segments, provenance = _segments(args, params, flown)
+    settings = FitSettings(window=args.window)
+    # The models of the params file's autopilot: one more start of each fit, and its prior.
+    fits = identify(segments, settings,
+                    lambda axis, speed: AXIS_SPECS[axis].build_model(flown[node_name(axis)],
+                                                                     speed))
+    provenance['prior'] = (f"the params file's models ({flown[node_name('depth')]['model.source']}"
+                           f"), width {settings.prior_width:g} of each row's rate")
     check_fits(fits)
     out = args.out
     models_path = out / MODELS_FILE

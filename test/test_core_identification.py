@@ -20,7 +20,7 @@ import math
 from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.greybox import SUBSTEPS
+from auv_mpc_ros.core.greybox import predict, SUBSTEPS
 from auv_mpc_ros.core.identification import IdentificationError, Segment, speed_model_params
 from auv_mpc_ros.core.identification_experiment import (
     Excitation, experiment_controllers, run_experiment, segments_from_csv)
@@ -99,6 +99,46 @@ def test_with_sensor_noise_the_fit_stays_in_the_right_basin():
     for axis, fit in identify(segments).items():
         np.testing.assert_allclose(fit[1.54].model.A, linear[axis].A, rtol=0.4, atol=1e-9)
         np.testing.assert_allclose(fit[1.54].model.B, linear[axis].B, rtol=0.4, atol=1e-9)
+
+
+def test_a_wrong_nominal_model_does_not_bend_informative_data(fin_fits):
+    # The nominal (a start and the prior of the fit) from a vehicle 1.5x as heavy in every
+    # hydrodynamic coefficient: noise-free data still give remus100's own model to 5 %.
+    plant, segments, _ = fin_fits
+    heavy = make_plant({**PARAMS['plant_simulator'], 'hydrodynamic_scale': 1.5})
+    fits = identify(segments, nominal=lambda axis, speed: linearise(heavy, speed).get(axis))
+    linear = linearise(plant, 1.54)
+    for axis in ('steering', 'depth'):
+        np.testing.assert_allclose(fits[axis][1.54].model.A, linear[axis].A, rtol=0.05,
+                                   atol=1e-9)
+        np.testing.assert_allclose(fits[axis][1.54].model.B, linear[axis].B, rtol=0.05,
+                                   atol=1e-9)
+
+
+def test_noisy_heave_data_keep_the_nominal_heave_row():
+    # At 1 m/s the shipped sensor noise (0.01 m/s on w) buries the heave velocity: without
+    # a nominal the fit took A[1,1] = +21 1/s (or -1500) that the other entries cancel, and
+    # the MPC built on it flew the survey's 1 m/s leg in a stern-plane limit cycle (310
+    # reversals, never settled).  The prior about the autopilot's model keeps that row.
+    noisy = {**PARAMS['plant_simulator'], **identify_cli.shipped_noise(PARAMS), 'seed': 2}
+    params = {**PARAMS, 'plant_simulator': noisy}
+    segments = run_experiment(make_plant(noisy), Autopilot.from_params(
+        match_plant(experiment_controllers(params), 'remus100')), [1.0], ('depth',),
+        excitation=Excitation(seed=2))
+    true = linearise(make_plant(PARAMS['plant_simulator']), 1.0)['depth']
+    model = identify(segments, nominal=lambda axis, speed: true)['depth'][1.0].model
+    np.testing.assert_allclose(model.A[0, :2], true.A[0, :2], rtol=0.5)
+    assert model.B[0, 0] == pytest.approx(true.B[0, 0], rel=0.5)
+
+
+def test_an_overflowing_trial_model_predicts_nothing_instead_of_failing():
+    # A trial step of least_squares that overflows in one sample made lstsq raise 'SVD did
+    # not converge' out of auv_mpc_identify --noise shipped --speeds 1.0 1.54.
+    phi = np.full((2, 2), np.inf)
+    gains = np.zeros((SUBSTEPS, 2, 2))
+    measured = np.zeros((3, 5, 2))
+    inputs = np.zeros((3, 4, SUBSTEPS, 1))
+    assert np.isnan(predict(phi, gains, measured, inputs, np.ones(2))).all()
 
 
 def test_a_stiff_slow_vehicle_keeps_its_stable_fast_mode():

@@ -241,9 +241,13 @@ def predict(phi: np.ndarray, gains: np.ndarray, measured: np.ndarray, inputs: np
     ``compare`` estimates initial conditions the same way): a noisy first sample
     does not bias the model, and an unstable model is never simulated far.
     """
+    samples = inputs.shape[1]
+    if not (np.all(np.isfinite(phi)) and np.all(np.isfinite(gains))):
+        # A trial model that overflows in one sample: no prediction, and least_squares
+        # (which backs off from a non-finite residual) must not meet a failing lstsq.
+        return np.full(measured.shape, np.nan)
     forcing = (np.einsum('jsm,wkjm->wks', gains[:, :, :-1], inputs)
                + gains[:, :, -1].sum(axis=0))
-    samples = inputs.shape[1]
     forced = np.zeros_like(measured)
     free = np.empty((samples + 1,) + phi.shape)
     free[0] = np.eye(phi.shape[0])
@@ -252,6 +256,8 @@ def predict(phi: np.ndarray, gains: np.ndarray, measured: np.ndarray, inputs: np
         free[k + 1] = phi @ free[k]
     weighted = (free / scale[None, :, None]).reshape(-1, phi.shape[0])
     target = ((measured - forced) / scale).reshape(measured.shape[0], -1)
+    if not (np.all(np.isfinite(weighted)) and np.all(np.isfinite(target))):
+        return np.full(measured.shape, np.nan)
     initial, *_ = np.linalg.lstsq(weighted, target.T, rcond=None)
     return forced + np.einsum('kij,wj->wki', free, initial.T)
 

@@ -123,6 +123,8 @@ class FitSettings:
         ones) and weights each state by the previous fit's residual.
     :param warn_relative_ci: warn when a model entry's 95 % half-width exceeds this
         fraction of its value (the data did not excite what it multiplies).
+    :param prior_width: with a nominal model, the width of the prior about it, as a
+        fraction of each row's typical rate (see ``identification_fit._Prior``).
     """
 
     window: int = 25
@@ -130,6 +132,7 @@ class FitSettings:
     min_windows: int = 4
     warn_relative_ci: float = 0.25
     passes: int = 3
+    prior_width: float = 0.5
 
 
 @dataclass(frozen=True)

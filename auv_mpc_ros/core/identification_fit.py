@@ -27,7 +27,7 @@ held-out tail of each record.
 
 from dataclasses import dataclass
 import math
-from typing import Dict, List, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -111,11 +111,14 @@ def _simulated_couplings(structure: Structure, theta: np.ndarray, speed: float,
     return data
 
 
-def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings()) -> AxisFit:
+def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
+             nominal: Optional[LinearModel] = None) -> AxisFit:
     """
     Fit the structure of the segments' axis (one operating speed) to their data.
 
     :param segments: one or more segments of one axis at (about) one speed.
+    :param nominal: the axis' model as the vehicle file predicts it at this speed, one
+        more start of the fit (the data choose between the starts; it is no prior).
     :raises IdentificationError: too short, constant (no excitation) or unusable data.
     """
     axis = segments[0].axis
@@ -159,6 +162,8 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings())
     starts = [guess[:-1] if structure.measured_input else guess
               for guess in (initial_guess(structure, fit_data, sample_time, tau, length)
                             for length in GUESS_SMOOTHING)]
+    if nominal is not None:
+        starts.append(_with_model(structure, starts[0], nominal))
     free = starts[0]
 
     def full(vector: np.ndarray) -> np.ndarray:
@@ -168,6 +173,8 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings())
     upper = np.full(free.size, np.inf)
     if not structure.measured_input:
         lower[-1], upper[-1] = 1e-3, 20.0
+    prior = None if nominal is None else \
+        _Prior.about(structure, nominal, fit_data, settings.prior_width)
     scale = _noise_levels(fit_data[:, :structure.simulated])
     theta = None
     for _ in range(settings.passes):
@@ -183,11 +190,15 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings())
                                             window))
             held_windows.append(_Windows.cut(structure, data[split:], inputs[split:], window))
 
-        def residuals(vector: np.ndarray) -> np.ndarray:
+        def data_residuals(vector: np.ndarray) -> np.ndarray:
             predicted = _predict_all(structure, full(vector), speed, sample_time, fit_windows,
                                      scale)
             return np.concatenate([((p - w.measured) / scale).ravel()
                                    for p, w in zip(predicted, fit_windows)])
+
+        def residuals(vector: np.ndarray) -> np.ndarray:
+            errors = data_residuals(vector)
+            return errors if prior is None else np.concatenate([errors, prior.residuals(vector)])
 
         with np.errstate(over='ignore', invalid='ignore'):
             if theta is None:  # a few iterations from each start tell the basins apart
@@ -205,7 +216,8 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings())
         theta = full(free)
         # Maximum likelihood for independent sensor noise of unknown levels: weight each
         # state by its residual, not by its spread (a noisy w no longer outweighs theta).
-        rms = np.sqrt(np.mean(residuals(free).reshape(-1, structure.simulated) ** 2, axis=0))
+        rms = np.sqrt(np.mean(data_residuals(free).reshape(-1, structure.simulated) ** 2,
+                              axis=0))
         scale = np.maximum(scale * rms, 1e-12)
     names = structure.parameter_names()
     intervals = _intervals(result, names[:free.size])
@@ -232,6 +244,58 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings())
                    parameters=dict(zip(names, theta.tolist())), intervals=intervals, fit=fit,
                    poles=np.sort_complex(poles), zeros=np.sort_complex(zeros),
                    warnings=warnings, held_out=held)
+
+
+def _model_entries(structure: Structure) -> List[Tuple[int, int, Optional[int]]]:
+    """Return (parameter index, row, column or None for B) of the model's entries."""
+    entries = [(i, j) for i, j in structure.free_A] + [(i, None) for i in structure.free_B]
+    return [(k, i, j) for k, (i, j) in enumerate(entries)
+            if i < structure.size and (j is None or j < structure.size)]
+
+
+def _with_model(structure: Structure, start: np.ndarray, model: LinearModel) -> np.ndarray:
+    """Return ``start`` with its entries of A and B taken from ``model``."""
+    start = start.copy()
+    for k, i, j in _model_entries(structure):
+        start[k] = model.B[i, 0] if j is None else model.A[i, j]
+    return start
+
+
+@dataclass(frozen=True)
+class _Prior:
+    """
+    Gaussian prior of the model entries about a nominal model (maximum a posteriori).
+
+    Each entry's standard deviation is ``width`` times its row's typical rate in the
+    data (the nominal's sum of |entry| x spread of what it multiplies) over the spread
+    of its own column: the prior bounds each term's share of the row's rate, so a
+    nominal zero is as free as a large entry.  Where the data determine an entry far
+    better than that, the prior hardly moves it; where they do not (a heave velocity
+    buried in its sensor noise), it keeps the nominal instead of one of the models
+    that fit the noise as well (a heave mode at -1500 1/s, and an MPC limit cycle).
+    """
+
+    indices: np.ndarray
+    mean: np.ndarray
+    std: np.ndarray
+
+    @classmethod
+    def about(cls, structure: Structure, nominal: LinearModel, data: np.ndarray,
+              width: float) -> '_Prior':
+        spread = np.maximum(data.std(axis=0), 1e-12)
+        column = {j: spread[j] for j in range(structure.size)}
+        column[None] = spread[structure.n]
+        entries = _model_entries(structure)
+        mean = np.array([nominal.B[i, 0] if j is None else nominal.A[i, j]
+                         for _, i, j in entries])
+        rate = {i: sum(abs(m) * column[j] for (_, row, j), m in zip(entries, mean)
+                       if row == i) for _, i, _ in entries}
+        std = np.array([width * max(rate[i], 1e-12) / column[j] for _, i, j in entries])
+        return cls(np.array([k for k, _, _ in entries]), mean, std)
+
+    def residuals(self, vector: np.ndarray) -> np.ndarray:
+        """Return the standardised deviations of ``vector``'s entries from the nominal."""
+        return (vector[self.indices] - self.mean) / self.std
 
 
 def _check_excitation(axis: str, structure: Structure, data: np.ndarray,
@@ -306,13 +370,17 @@ def _held_out_fit(structure: Structure, theta: np.ndarray, speed: float, sample_
                  'window': windows[0].measured.shape[1]}
 
 
-def identify(segments: Sequence[Segment],
-             settings: FitSettings = FitSettings()) -> Dict[str, Dict[float, AxisFit]]:
+def identify(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
+             nominal: Optional[Callable[[str, float], Optional[LinearModel]]] = None
+             ) -> Dict[str, Dict[float, AxisFit]]:
     """
     Fit every axis at every operating speed found in ``segments``.
 
     Segments of one axis whose speeds differ by less than 0.05 m/s are fitted
     together.  Returns ``{axis: {speed: AxisFit}}``, speeds rounded to mm/s.
+
+    :param nominal: ``nominal(axis, speed)``, the vehicle file's model of the axis at
+        that speed (m/s) or None: one more start of each fit (:func:`fit_axis`).
     """
     if not segments:
         raise IdentificationError('no data to identify from')
@@ -323,6 +391,7 @@ def identify(segments: Sequence[Segment],
         groups.setdefault(key, []).append(segment)
     fits: Dict[str, Dict[float, AxisFit]] = {}
     for (axis, _), members in groups.items():
-        result = fit_axis(members, settings)
+        speed = float(np.mean([s.speed for s in members]))
+        result = fit_axis(members, settings, nominal(axis, speed) if nominal else None)
         fits.setdefault(axis, {})[round(result.speed, 3)] = result
     return {axis: dict(sorted(fits[axis].items())) for axis in AXES if axis in fits}
