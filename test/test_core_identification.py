@@ -21,7 +21,8 @@ from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.greybox import predict, SUBSTEPS
-from auv_mpc_ros.core.identification import IdentificationError, Segment, speed_model_params
+from auv_mpc_ros.core.identification import (
+    FitSettings, IdentificationError, Segment, speed_model_params)
 from auv_mpc_ros.core.identification_experiment import (
     Excitation, experiment_controllers, run_experiment, segments_from_csv)
 from auv_mpc_ros.core.identification_fit import identify
@@ -199,6 +200,16 @@ def test_bad_data_gives_one_clear_error(fin_fits):
         identify([short])
     with pytest.raises(IdentificationError, match='no data'):
         identify([])
+
+
+@pytest.mark.parametrize('name, value', [
+    ('window', 1), ('holdout', 0.0), ('holdout', 1.0), ('min_windows', 0),
+    ('warn_relative_ci', 0.0), ('passes', 0), ('prior_width', 0.0), ('prior_width', math.nan)])
+def test_fit_settings_that_cannot_fit_are_refused_by_name(name, value):
+    # Were accepted: passes 0 ended the fit in an UnboundLocalError, a prior width of 0 in
+    # scipy's 'Residuals are not finite in the initial point'.
+    with pytest.raises(ValueError, match=name):
+        FitSettings(**{name: value})
 
 
 def test_experiment_leaving_the_envelope_aborts():

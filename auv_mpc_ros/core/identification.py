@@ -23,6 +23,7 @@ speed; :func:`~auv_mpc_ros.core.identification_fit.identify` fits them
 """
 
 from dataclasses import dataclass
+import math
 from typing import Dict, Mapping, Optional, Tuple
 
 import numpy as np
@@ -132,7 +133,18 @@ class FitSettings:
     min_windows: int = 4
     warn_relative_ci: float = 0.25
     passes: int = 3
-    prior_width: float = 0.5
+    prior_width: float = 0.25
+
+    def __post_init__(self):
+        checks = (('window', self.window >= 2, 'at least 2 samples'),
+                  ('holdout', 0.0 < self.holdout < 1.0, 'a fraction in (0, 1)'),
+                  ('min_windows', self.min_windows >= 1, 'at least 1'),
+                  ('warn_relative_ci', self.warn_relative_ci > 0.0, 'positive'),
+                  ('passes', self.passes >= 1, 'at least 1'),
+                  ('prior_width', 0.0 < self.prior_width < math.inf, 'positive and finite'))
+        for name, good, need in checks:
+            if not good:
+                raise ValueError(f'fit settings: {name} must be {need}, got {getattr(self, name)}')
 
 
 @dataclass(frozen=True)
