@@ -24,7 +24,7 @@ from dataclasses import replace
 import functools
 import math
 import time
-from typing import Dict, Optional, Sequence, Tuple
+from typing import Optional, Sequence, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS
 from auv_mpc_ros.core.controller import StepResult, StepStatus
@@ -37,6 +37,7 @@ from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode
 from auv_mpc_ros.nodes.conversions import NANOSECONDS
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
+from auv_mpc_ros.nodes.state_halves import Half, Joined, StateHalves
 from auv_mpc_ros.nodes.step_result import step_values
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -127,8 +128,9 @@ class Mission(Node):
         self._end_wall: Optional[float] = None
         self._odom_stamp = -1
         self._first_stamp: Optional[int] = None
-        self._odom_by_stamp: Dict[int, np.ndarray] = {}
-        self._actuators_by_stamp: Dict[int, tuple] = {}
+        # The two halves of an instant may come in either order, and (with a backlog)
+        # after the odometry of the next one: they are joined by stamp.
+        self._halves = StateHalves()
         if from_topics:
             self.create_subscription(JointState, qos.ACTUATORS_TOPIC, self._on_actuators,
                                      qos.LOG_QOS)
@@ -245,36 +247,28 @@ class Mission(Node):
             row = self._open_row(self.rows, elapsed)
             self._log['commands'][row] = self._log['commands'][row - 1] if row else math.nan
             self.complete = row
-        self._odom_by_stamp[stamp] = state.to_array()
-        self._complete_measured(stamp)
+        self._log_measured(self._halves.add(Half.ODOMETRY, stamp, state))
 
     def _on_actuators(self, message: JointState) -> None:
         try:
-            actuators = conversions.actuator_values(message)
+            actuators = conversions.actuator_state(message)
         except ValueError:
             return
         stamp = conversions.nanoseconds(message.header.stamp)
-        self._actuators_by_stamp[stamp] = actuators
-        self._complete_measured(stamp)
+        self._log_measured(self._halves.add(Half.ACTUATORS, stamp, actuators))
 
-    def _complete_measured(self, stamp: int) -> None:
-        # The two halves of an instant may come in either order, and (with a backlog)
-        # after the odometry of the next one: they are paired by stamp.
-        if stamp not in self._odom_by_stamp or stamp not in self._actuators_by_stamp:
+    def _log_measured(self, joined: Optional[Joined]) -> None:
+        if joined is None:
             return
-        values = self._odom_by_stamp.pop(stamp)
-        actuators = self._actuators_by_stamp.pop(stamp)
-        for name, value in zip(('rudder', 'stern_plane', 'thrust'), actuators):
-            values[STATE_FIELDS.index(name)] = value
-        row = round(stamp / NANOSECONDS / self.control_period) if self.lockstep \
+        row = round(joined.stamp / NANOSECONDS / self.control_period) if self.lockstep \
             else self.rows - 1
         if not 0 <= row < self.rows:
             return
+        values = joined.state.to_array()
         self._log['measured'][row] = self._log['state'][row] = values
         self.final_state = values
         if not self.lockstep:  # real time: one state per row, the others are not logged
-            self._odom_by_stamp.clear()
-            self._actuators_by_stamp.clear()
+            self._halves.clear()
 
     def _on_command(self, j: int, message: Float64) -> None:
         if self.rows > 0:  # real time: the latest command of each axis

@@ -95,13 +95,12 @@ def check_frames(message: Odometry) -> None:
                          f'{(ODOM_FRAME, BASE_FRAME)}')
 
 
-def odometry_to_state(message: Odometry,
-                      actuators: Tuple[float, float, float] = (0.0, 0.0, 0.0)) -> VehicleState:
+def odometry_to_state(message: Odometry) -> VehicleState:
     """
     Return the VehicleState (NED/FRD) of an Odometry message in REP 103 frames.
 
-    :param actuators: (rudder rad, stern_plane rad, thrust N) from the matching
-        :func:`actuators_message`, see :func:`actuator_values`.
+    The actuator fields are zero: they come from the :func:`actuators_message` of the
+    same stamp (:func:`actuator_state`, joined by :mod:`auv_mpc_ros.nodes.state_halves`).
     Raises ValueError for a non-finite field or a quaternion whose norm is not
     within :data:`QUATERNION_TOLERANCE` of 1.
     """
@@ -119,10 +118,8 @@ def odometry_to_state(message: Odometry,
     roll, pitch, yaw = frames.swap_euler(*frames.euler_from_quaternion(q.x, q.y, q.z, q.w))
     u, v, w = frames.swap_body(twist.linear.x, twist.linear.y, twist.linear.z)
     p, q_rate, r = frames.swap_body(twist.angular.x, twist.angular.y, twist.angular.z)
-    rudder, stern_plane, thrust = actuators
     return VehicleState(north=north, east=east, down=down, roll=float(roll),
-                        pitch=float(pitch), yaw=float(yaw), u=u, v=v, w=w, p=p, q=q_rate, r=r,
-                        rudder=rudder, stern_plane=stern_plane, thrust=thrust)
+                        pitch=float(pitch), yaw=float(yaw), u=u, v=v, w=w, p=p, q=q_rate, r=r)
 
 
 def actuators_message(state: VehicleState, stamp: Time) -> JointState:
@@ -150,3 +147,13 @@ def actuator_values(message: JointState) -> Tuple[float, float, float]:
     if not all(math.isfinite(v) for v in values):
         raise ValueError(f'actuator state has non-finite values: {values}')
     return values
+
+
+def actuator_state(message: JointState) -> VehicleState:
+    """
+    Return the actuator fields of an :func:`actuators_message` as a VehicleState (others zero).
+
+    Raises ValueError as :func:`actuator_values` does.
+    """
+    rudder, stern_plane, thrust = actuator_values(message)
+    return VehicleState(rudder=rudder, stern_plane=stern_plane, thrust=thrust)

@@ -38,7 +38,7 @@ the operating point) and ends the experiment with the reason.
 
 import math
 import time
-from typing import Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, SETPOINT_FIELDS
 from auv_mpc_ros.core.greybox import SUBSTEPS
@@ -46,6 +46,7 @@ from auv_mpc_ros.core.identification import IdentificationError, Segment
 from auv_mpc_ros.core.identification_experiment import Envelope, Phase, Recording
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
 from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.state_halves import Half, Joined, StateHalves
 from nav_msgs.msg import Odometry
 import numpy as np
 import rclpy
@@ -83,8 +84,7 @@ class IdentificationExperiment(Node):
         self.error = ''
         #: Wall time (monotonic s) of the newest state; None before the first.
         self.last_state_time: Optional[float] = None
-        self._actuators: Dict[int, Tuple[float, float, float]] = {}
-        self._odometry: Dict[int, object] = {}
+        self._halves = StateHalves()
         self._states: Dict[int, VehicleState] = {}
         self._newest: Optional[VehicleState] = None
         self._newest_instant = 0
@@ -118,40 +118,35 @@ class IdentificationExperiment(Node):
                                     and self._recording is None)
 
     def _on_actuators(self, message: JointState) -> None:
+        self._take(Half.ACTUATORS, conversions.actuator_state, qos.ACTUATORS_TOPIC, message)
+
+    def _on_odom(self, message: Odometry) -> None:
+        self._take(Half.ODOMETRY, conversions.odometry_to_state, qos.ODOM_TOPIC, message)
+
+    def _take(self, half: Half, read: Callable[[object], VehicleState], topic: str,
+              message) -> None:
+        """Read one half of a state (``topic``'s message); a state once both are in."""
         try:
-            values = conversions.actuator_values(message)
+            part = read(message)
         except ValueError as error:
-            self._fail(f'bad {qos.ACTUATORS_TOPIC} message: {error}')
+            self._fail(f'bad {topic} message: {error}')
             return
-        self._actuators[conversions.nanoseconds(message.header.stamp)] = values
-        self._join()
-
-    def _on_odom(self, message) -> None:
-        self._odometry[conversions.nanoseconds(message.header.stamp)] = message
-        self._join()
-
-    def _join(self) -> None:
-        """Make a state of each stamp with both halves (odom and actuators)."""
-        for stamp in sorted(set(self._odometry) & set(self._actuators)):
-            try:
-                state = conversions.odometry_to_state(self._odometry.pop(stamp),
-                                                      self._actuators.pop(stamp))
-            except ValueError as error:
-                self._fail(f'bad {qos.ODOM_TOPIC} message: {error}')
-                return
-            self._newest, self._newest_stamp = state, stamp
-            self._newest_instant = round(stamp / conversions.NANOSECONDS / self.period)
-            self.last_state_time = time.monotonic()
-            if self.lockstep:
-                self._states[self._newest_instant] = state
-            elif self._recording is not None:
-                self._recording[2].append((stamp, state))
-            self._start()
-            self._check_envelope(state)
-        for table in (self._odometry, self._actuators):  # unmatched halves of old stamps
-            for stamp in sorted(table)[:-20]:
-                del table[stamp]
+        joined = self._halves.add(half, conversions.nanoseconds(message.header.stamp), part)
+        if joined is not None:
+            self._joined(joined)
         self._finish_segments()
+
+    def _joined(self, joined: Joined) -> None:
+        stamp, state = joined
+        self._newest, self._newest_stamp = state, stamp
+        self._newest_instant = round(stamp / conversions.NANOSECONDS / self.period)
+        self.last_state_time = time.monotonic()
+        if self.lockstep:
+            self._states[self._newest_instant] = state
+        elif self._recording is not None:
+            self._recording[2].append((stamp, state))
+        self._start()
+        self._check_envelope(state)
 
     def _start(self) -> None:
         if self._operating is not None or not self.phases:

@@ -23,14 +23,14 @@ the newest odometry joins the newest actuator positions; in lockstep only the
 two halves of one instant (equal stamps) make a state.
 """
 
-from dataclasses import replace
 import time
-from typing import Callable, Dict, Mapping, Optional, Union
+from typing import Callable, Mapping, Optional, Union
 
 from auv_mpc_ros.core.state_integrity import NANOSECONDS, PlausibilityBounds, StampGate, \
     StampRules, Verdict
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.state_halves import Half, Joined, StateHalves
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -44,13 +44,9 @@ def _odometry_part(message: Odometry) -> VehicleState:
     return conversions.odometry_to_state(message)
 
 
-def _actuator_part(message: JointState) -> VehicleState:
-    rudder, stern_plane, thrust = conversions.actuator_values(message)
-    return VehicleState(rudder=rudder, stern_plane=stern_plane, thrust=thrust)
-
-
-#: The half of a state each topic carries, from its message (ValueError if it cannot).
-_PARTS = {qos.ODOM_TOPIC: _odometry_part, qos.ACTUATORS_TOPIC: _actuator_part}
+#: The half of a state each topic carries, and its reading (ValueError if it cannot).
+_PARTS = {qos.ODOM_TOPIC: (Half.ODOMETRY, _odometry_part),
+          qos.ACTUATORS_TOPIC: (Half.ACTUATORS, conversions.actuator_state)}
 
 
 class StateInput:
@@ -79,9 +75,8 @@ class StateInput:
         self.problem = ''
         #: Steady seconds of the first state (None: none yet).
         self.first_state_steady: Optional[float] = None
-        #: The newest accepted half of a state per topic (the actuators' fields only, or
-        #: the odometry's with the actuators at zero).
-        self._parts: Dict[str, Optional[VehicleState]] = dict.fromkeys(_TOPICS)
+        #: The accepted halves of a state: in lockstep one instant's, else the newest two.
+        self._halves = StateHalves(by_stamp=self.lockstep, keep=1)
         self._stamps = dict.fromkeys(_TOPICS, -1)
         self._arrivals = dict.fromkeys(_TOPICS, 0)
         self._gates = {}
@@ -120,7 +115,7 @@ class StateInput:
         for gate in self._gates.values():
             gate.restarted(None, steady)
         self.state = None
-        self._parts = dict.fromkeys(_TOPICS)
+        self._halves.clear()
         self._stamps = dict.fromkeys(_TOPICS, -1)
         self.stamp = 0
         self._restarted(f'clock went back by {seconds:.3f} s')
@@ -138,8 +133,9 @@ class StateInput:
         if self.lockstep and stamp == self._gates[topic].newest:
             self._on_state()  # a repeat of the instant the plant is waiting on
             return
+        half, read = _PARTS[topic]
         try:
-            part = _PARTS[topic](message)
+            part = read(message)
             self._check_plausible(part)
         except ValueError as error:
             self._reject(topic, error)
@@ -150,8 +146,9 @@ class StateInput:
         if verdict is Verdict.RESTART and topic == qos.ODOM_TOPIC:  # the state's own time
             self._restarted(f'state time went back from {self.stamp / NANOSECONDS:.3f} s '
                             f'to {stamp / NANOSECONDS:.3f} s and stayed there')
-        self._parts[topic] = part
-        self._join()
+        joined = self._halves.add(half, stamp, part)
+        if joined is not None:
+            self._join(joined)
 
     def _check_plausible(self, state: VehicleState) -> None:
         violation = self._plausibility.violation(state)
@@ -178,19 +175,11 @@ class StateInput:
                 throttle_duration_sec=_WARN_PERIOD)
         return None
 
-    def _join(self) -> None:
-        odom, actuators = (self._parts[topic] for topic in _TOPICS)
-        if odom is None or actuators is None:
-            return  # a state needs both halves
-        odom_stamp, actuator_stamp = (self._stamps[topic] for topic in _TOPICS)
-        if self.lockstep and odom_stamp != actuator_stamp:
-            return  # wait for the other half of the instant
+    def _join(self, joined: Joined) -> None:
         self.problem = ''
-        self.state = replace(odom, rudder=actuators.rudder, stern_plane=actuators.stern_plane,
-                             thrust=actuators.thrust)
+        self.stamp, self.state = joined
         if self.first_state_steady is None:
             self.first_state_steady = time.monotonic()
-        self.stamp = odom_stamp
         self._on_state()
 
     def _restarted(self, why: str) -> None:
