@@ -21,6 +21,8 @@ from auv_mpc_ros.core.autopilot import (
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.controller import StepStatus
 from auv_mpc_ros.core.models import depth_model
+from auv_mpc_ros.core.scenarios import load_scenario
+from auv_mpc_ros.core.simulation import build_closed_loop, simulate
 from auv_mpc_ros.core.vehicle import Commands, Setpoints, VehicleState
 from auv_mpc_ros.core.vehicle_file import load_vehicle
 import numpy as np
@@ -115,3 +117,37 @@ def test_the_depth_model_reads_the_rate_of_the_pitch_angle():
     state = VehicleState(q=0.01, r=0.2, roll=roll, pitch=0.1, down=3.0, w=0.1)
     q = depth.model_state(state)[depth.controller.model.state_index('q')]
     assert q == pytest.approx(0.01 * math.cos(roll) - 0.2 * math.sin(roll))
+
+
+def test_the_axes_share_one_current_observer_and_fly_as_each_with_its_own():
+    # A ROS controller node runs its own observer on the same states: the trajectory
+    # the shared one flies must be, bit for bit, the one of three observers.
+    params = load_params()
+    params['plant_simulator'].update({'current.speed': 0.3, 'current.direction': math.pi / 2,
+                                      'noise.linear_velocity_std': 0.01})
+    matched = []
+    plant, autopilot, plant_name = build_closed_loop(
+        params, build_autopilot=lambda p: matched.append(p) or Autopilot.from_params(p))
+    shared = autopilot.current_observer
+    assert shared is not None
+    assert all(c.current_observer is shared for c in autopilot.controllers.values())
+    trajectory = simulate(plant, autopilot, load_scenario('survey', plant_name), duration=100.0)
+    assert shared.east == pytest.approx(0.3, abs=0.02)  # it learnt the cross current
+    own = {axis: build_axis_controller(axis, matched[0][node_name(axis)]) for axis in AXES}
+    assert len({id(c.current_observer) for c in own.values()}) == len(AXES)
+    for controller in own.values():
+        controller.reset()
+    for measured, setpoints, commands in zip(trajectory.measured, trajectory.setpoints.tolist(),
+                                             trajectory.commands.tolist()):
+        state = VehicleState.from_array(measured)
+        assert [own[axis].step(state, setpoint).input
+                for axis, setpoint in zip(AXES, setpoints)] == commands
+
+
+def test_unlike_current_observers_are_not_shared():
+    params = load_params()
+    params[node_name('depth')]['estimator.current_std'] = 0.006
+    autopilot = Autopilot.from_params(params)
+    assert autopilot.current_observer is None
+    observers = {id(c.current_observer) for c in autopilot.controllers.values()}
+    assert len(observers) == len(AXES)

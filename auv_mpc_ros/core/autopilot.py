@@ -408,7 +408,14 @@ def _current_observer_from_params(axis: str, params: Mapping,
 
 
 class Autopilot:
-    """The three axis controllers stepped together at one control period."""
+    """
+    The three axis controllers stepped together at one control period.
+
+    Axes whose current observers are alike (the same gain and estimate: the shipped
+    params give each axis' the same noise levels) share the first axis' observer,
+    which takes each measured state once per step for the three of them (a ROS
+    controller node runs its own on the same states, with the same result).
+    """
 
     def __init__(self, controllers: Mapping[str, AxisController]):
         """Combine one :class:`AxisController` per axis of :data:`AXES`."""
@@ -419,6 +426,16 @@ class Autopilot:
             raise ValueError(f'all axes must share one control period, got {sorted(periods)}')
         self.controllers: Dict[str, AxisController] = dict(controllers)
         self.control_period = periods.pop()
+        observers = [self.controllers[axis].current_observer for axis in AXES]
+        shared = observers[0]
+        if shared is not None and all(other is not None and vars(other) == vars(shared)
+                                      for other in observers[1:]):
+            for controller in self.controllers.values():
+                controller.current_observer = shared
+        else:
+            shared = None
+        #: The current observer of all three axes (None: each axis has its own, or none).
+        self.current_observer: Optional[CurrentObserver] = shared
 
     @classmethod
     def from_params(cls, params_by_node: Mapping[str, Mapping]) -> 'Autopilot':
@@ -430,9 +447,11 @@ class Autopilot:
              setpoints: Setpoints) -> Tuple[Commands, Dict[str, StepResult]]:
         """Commands for the coming control period and each axis' step result."""
         controllers = self.controllers
-        results = {'speed': controllers['speed'].step(state, setpoints.speed),
-                   'steering': controllers['steering'].step(state, setpoints.heading),
-                   'depth': controllers['depth'].step(state, setpoints.depth)}
+        observer = self.current_observer
+        current = None if observer is None else observer.update(state)
+        results = {'speed': controllers['speed'].step(state, setpoints.speed, current),
+                   'steering': controllers['steering'].step(state, setpoints.heading, current),
+                   'depth': controllers['depth'].step(state, setpoints.depth, current)}
         commands = Commands(thrust=results['speed'].input, rudder=results['steering'].input,
                             stern_plane=results['depth'].input)
         return commands, results

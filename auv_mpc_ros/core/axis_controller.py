@@ -198,11 +198,20 @@ class AxisController:
                 else math.nan)  # an unknown heel: an unknown pitch rate (input held)
         return model_state, values[-1]
 
-    def step(self, state: VehicleState, setpoint: float) -> StepResult:
-        """Command (input unit) for the coming control period from the measured state."""
+    def step(self, state: VehicleState, setpoint: float,
+             surge_current: Optional[float] = None) -> StepResult:
+        """
+        Command (input unit) for the coming control period from the measured state.
+
+        :param surge_current: the current along the body x axis (m/s) that the
+            current observer took from ``state`` already (an :class:`Autopilot`
+            whose axes share one); None: this axis' observer (if any) takes it.
+        """
         surge = state.u
         observer = self.current_observer
-        if observer is not None:
+        if surge_current is not None:
+            surge -= surge_current
+        elif observer is not None:
             surge -= observer.update(state)
         model_state, applied = self._model_values(state, surge)
         holding = self.holding

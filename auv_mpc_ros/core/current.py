@@ -32,8 +32,9 @@ component u_c = cos(theta) (cos(psi) c_N + sin(psi) c_E) is known: a current met
 ahead or astern after a turn is told from a drag error, which a ground-speed
 sensor alone cannot do.  A component never seen across the hull stays 0.
 
-Every controller axis runs its own observer on the vehicle state it receives
-(no messages between the nodes), so all of them, headless or ROS, agree.
+Every controller node runs its own observer on the vehicle state it receives
+(no messages between the nodes); headless, the :class:`~auv_mpc_ros.core.autopilot.Autopilot`
+gives its three axes one when theirs are alike.  Same filter, same states: they all agree.
 """
 
 import math
