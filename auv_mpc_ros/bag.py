@@ -34,7 +34,7 @@ import struct
 from typing import Dict, Iterator, List, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES
-from auv_mpc_ros.core.controller import StepStatus
+from auv_mpc_ros.core.control_law import StepStatus
 from auv_mpc_ros.core.simulation import Trajectory
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos

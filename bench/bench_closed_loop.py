@@ -35,7 +35,7 @@ import time
 
 from auv_mpc_ros.core.autopilot import AXES
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.controller import StepResult, StepStatus
+from auv_mpc_ros.core.control_law import StepResult, StepStatus
 from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.scenarios import load_scenario

@@ -28,7 +28,7 @@ import importlib.util
 import statistics
 import time
 
-from auv_mpc_ros.core import controller as controller_module
+from auv_mpc_ros.core import qp
 from auv_mpc_ros.core.autopilot import controller_from_params, match_plant
 from auv_mpc_ros.core.config import load_params
 import numpy as np
@@ -39,13 +39,13 @@ INFINITY = 1e30
 def record_depth_qps(steps: int = 1000):
     """Run the dive and return the (H, f, A, bupper, blower) of every QP solved."""
     recorded = []
-    real_solve = controller_module.daqp.solve
+    real_solve = qp.daqp.solve
 
     def recording_solve(H, f, A, bupper, blower, sense):
         recorded.append((H.copy(), f.copy(), A.copy(), bupper.copy(), blower.copy()))
         return real_solve(H, f, A, bupper, blower, sense)
 
-    controller_module.daqp.solve = recording_solve
+    qp.daqp.solve = recording_solve
     try:
         params = match_plant(load_params(), 'linear')['depth_controller']
         controller = controller_from_params('depth', params)
@@ -54,7 +54,7 @@ def record_depth_qps(steps: int = 1000):
         for _ in range(steps):
             x = model.A @ x + model.B[:, 0] * controller.step(x, 100.0).input
     finally:
-        controller_module.daqp.solve = real_solve
+        qp.daqp.solve = real_solve
     return recorded, controller
 
 

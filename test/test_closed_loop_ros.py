@@ -32,7 +32,7 @@ import time
 
 from auv_mpc_ros import launcher
 from auv_mpc_ros.core.config import default_params_file, load_params
-from auv_mpc_ros.core.controller import StepResult, StepStatus
+from auv_mpc_ros.core.control_law import StepResult, StepStatus
 from auv_mpc_ros.core.scenarios import load_scenario
 from auv_mpc_ros.core.simulation import run_scenario
 from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS, VehicleState

@@ -19,7 +19,7 @@ import math
 from auv_mpc_ros.core.autopilot import (
     Autopilot, AXES, build_axis_controller, COMMAND_FIELDS, match_plant, node_name)
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.controller import StepStatus
+from auv_mpc_ros.core.control_law import StepStatus
 from auv_mpc_ros.core.models import depth_model
 from auv_mpc_ros.core.scenarios import load_scenario
 from auv_mpc_ros.core.simulation import build_closed_loop, simulate

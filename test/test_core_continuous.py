@@ -19,7 +19,8 @@ import math
 from auv_mpc_ros.core.autopilot import AXES, build_axis_controller, node_name
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.continuous import ContinuousController
-from auv_mpc_ros.core.controller import InputLimits, MpcSettings, StateLimit, StepStatus
+from auv_mpc_ros.core.control_law import InputLimits, StateLimit, StepStatus
+from auv_mpc_ros.core.controller import MpcSettings
 from auv_mpc_ros.core.design import design_continuous
 from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
 from auv_mpc_ros.core.models import LinearModel, speed_model

@@ -16,11 +16,11 @@
 
 import math
 
-from auv_mpc_ros.core import controller as controller_module
+from auv_mpc_ros.core import qp
 from auv_mpc_ros.core.autopilot import controller_from_params, match_plant, node_name
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.controller import (
-    Controller, InputLimits, MpcSettings, StateLimit, StepStatus)
+from auv_mpc_ros.core.control_law import InputLimits, StateLimit, StepStatus
+from auv_mpc_ros.core.controller import Controller, MpcSettings
 from auv_mpc_ros.core.frames import wrap_angle
 from auv_mpc_ros.core.models import depth_model, steering_model
 import numpy as np
@@ -141,7 +141,7 @@ def test_solver_failure_falls_back_to_the_saturated_law(monkeypatch):
     def broken_solver(*args, **kwargs):
         raise RuntimeError('solver exploded')
 
-    monkeypatch.setattr(controller_module.daqp, 'solve', broken_solver)
+    monkeypatch.setattr(qp.daqp, 'solve', broken_solver)
     controller = axis_controller('depth')
     result = controller.step([0.0, 0.0, 0.0, 0.0], 100.0)
     assert result.status is StepStatus.FALLBACK
@@ -204,7 +204,7 @@ def test_absurd_but_finite_measurements_never_produce_a_nan_command():
 
 def report_infeasible(monkeypatch, failures: int) -> list:
     """Make DAQP report its first ``failures`` QPs infeasible; return the calls' kwargs."""
-    real_solve = controller_module.daqp.solve
+    real_solve = qp.daqp.solve
     calls = []
 
     def failing(*args, **kwargs):
@@ -213,7 +213,7 @@ def report_infeasible(monkeypatch, failures: int) -> list:
             return np.zeros(args[0].shape[0]), 0.0, -1, {'lam': np.zeros(args[3].size)}
         return real_solve(*args, **kwargs)
 
-    monkeypatch.setattr(controller_module.daqp, 'solve', failing)
+    monkeypatch.setattr(qp.daqp, 'solve', failing)
     return calls
 
 

@@ -18,7 +18,7 @@ import math
 
 from auv_mpc_ros.core.autopilot import Autopilot, AXES, COMMAND_FIELDS, node_name
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.controller import StepStatus
+from auv_mpc_ros.core.control_law import StepStatus
 from auv_mpc_ros.core.vehicle import Setpoints, STATE_FIELDS, VehicleState
 from hypothesis import given, settings, strategies as st
 

@@ -25,7 +25,7 @@ the simple bounds eps >= 0 on the slacks).
 
 from pathlib import Path
 
-from auv_mpc_ros.core.controller import solve_qp
+from auv_mpc_ros.core.qp import solve_qp
 import clarabel
 import numpy as np
 import pytest

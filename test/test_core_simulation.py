@@ -17,7 +17,7 @@ import math
 
 from auv_mpc_ros.core.autopilot import AXES
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.controller import StepResult, StepStatus
+from auv_mpc_ros.core.control_law import StepResult, StepStatus
 from auv_mpc_ros.core.frames import wrap_angle
 from auv_mpc_ros.core.linear_plant import LinearPlant
 from auv_mpc_ros.core.metrics import exercised_axes, params_limits, trajectory_metrics

@@ -29,9 +29,9 @@ import subprocess
 import sys
 
 from auv_mpc_ros import launcher
-from auv_mpc_ros.core import controller as core_controller
+from auv_mpc_ros.core import qp
 from auv_mpc_ros.core.config import default_params_file
-from auv_mpc_ros.core.controller import StepStatus
+from auv_mpc_ros.core.control_law import StepStatus
 from auv_mpc_ros.core.plant_base import PlantDivergedError
 from auv_mpc_ros.core.state_integrity import PlausibilityBounds
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
@@ -259,7 +259,7 @@ def test_solver_failure_falls_back_counts_and_warns(ros, monkeypatch):
     def broken(*args, **kwargs):
         raise RuntimeError('injected solver fault')
 
-    monkeypatch.setattr(core_controller.daqp, 'solve', broken)
+    monkeypatch.setattr(qp.daqp, 'solve', broken)
     limits = (node.params['limits.input_min'], node.params['limits.input_max'])
     previous = 0.0
     for k in range(1, 4):

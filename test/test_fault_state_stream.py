@@ -23,7 +23,7 @@ with ``use_sim_time`` are stepped by the test one control instant at a time.
 
 import math
 
-from auv_mpc_ros.core.controller import StepStatus
+from auv_mpc_ros.core.control_law import StepStatus
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import ControllerNode, Failsafe

@@ -14,7 +14,7 @@
 
 """The launcher's real-time log, fed message by message (no timing involved)."""
 
-from auv_mpc_ros.core.controller import StepResult, StepStatus
+from auv_mpc_ros.core.control_law import StepResult, StepStatus
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
 from auv_mpc_ros.launcher.mission import held_scenario, Mission
 from auv_mpc_ros.nodes import conversions

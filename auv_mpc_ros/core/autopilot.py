@@ -33,7 +33,8 @@ import numpy as np
 from .axis_controller import AxisController, COMMAND_FIELDS, SETPOINT_FIELDS  # noqa: F401
 from .classical import classical_law
 from .continuous import continuous_from_params
-from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
+from .control_law import InputLimits, StateLimit, StepResult
+from .controller import Controller, MpcSettings
 from .current import CurrentObserver
 from .estimator import DisturbanceKalmanFilter
 from .models import (

@@ -28,7 +28,8 @@ from typing import Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .controller import Controller, StepResult
+from .control_law import StepResult
+from .controller import Controller
 from .current import CurrentObserver
 from .estimator import DisturbanceKalmanFilter
 from .frames import wrap_angle

@@ -50,7 +50,7 @@ from typing import Any, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .controller import InputLimits, StateLimit, StepResult, StepStatus
+from .control_law import InputLimits, StateLimit, StepResult, StepStatus
 from .frames import wrap_angle
 from .models import LinearModel
 

@@ -47,7 +47,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .controller import Controller, InputLimits, MpcSettings, StateLimit
+from .control_law import InputLimits, StateLimit
+from .controller import Controller, MpcSettings
 from .design import design_continuous, MpcDesign
 from .models import LinearModel
 

@@ -30,31 +30,25 @@ infeasible; if the solver still fails, the saturated unconstrained law is used.
 """
 
 from dataclasses import dataclass
-import enum
 import math
 import time
 from typing import Optional, Sequence, Tuple
 
-import daqp
 import numpy as np
 
+from .control_law import InputLimits, StateLimit, StepResult, StepStatus
 from .design import design_discrete, discrete_prediction, MpcDesign
 from .frames import wrap_angle
 from .models import IMPLAUSIBLE, LinearModel
+from .qp import INFINITY, solve_qp
 
 # scipy.linalg (~0.1 s to import) is imported where used: a run started from the autopilot
 # cache (core/autopilot_cache.py) designs nothing and never needs it.
 
-#: DAQP's "infinite" bound.
-_INFINITY = 1e30
-#: Constraint violation (in the constraint's units) tolerated before solving the QP.
-_FEASIBILITY_TOLERANCE = 1e-9
-_DAQP_OPTIMAL = 1
-_DAQP_INFEASIBLE = -1
-#: DAQP's proximal regularisation for the retry of a (falsely) infeasible QP.
-_PROXIMAL = 1e-6
 #: Control periods at an input limit without progress before a set point is called unreachable.
 UNREACHABLE_PERIODS = 25
+#: Constraint violation (in the constraint's units) tolerated before solving the QP.
+_FEASIBILITY_TOLERANCE = 1e-9
 #: Fraction of the input range within which the input sits at a limit.
 _LIMIT_TOLERANCE = 1e-9
 #: Relative shrink of |output error| over those periods that counts as progress: 0.1 %
@@ -110,97 +104,6 @@ class MpcSettings:
             raise ValueError(f'error_max must be positive, got {self.error_max}')
         if not all(weight >= 0.0 for _, weight in self.increment_weights):
             raise ValueError(f'increment weights must be >= 0, got {self.increment_weights}')
-
-
-@dataclass(frozen=True)
-class InputLimits:
-    """Input magnitude limits (input unit) and rate limit (input unit per control period)."""
-
-    lower: float
-    upper: float
-    rate: float
-
-    def __post_init__(self):
-        if not (math.isfinite(self.lower) and math.isfinite(self.upper)
-                and self.lower < self.upper):
-            raise ValueError(f'need finite input limits lower < upper, got {self.lower}, '
-                             f'{self.upper}')
-        if not self.rate > 0.0:
-            raise ValueError(f'input rate limit must be positive, got {self.rate}')
-
-    def start_input(self, applied_input: Optional[float]) -> float:
-        """
-        Return the input a controller starts from (input unit), for a bumpless start.
-
-        The actuator's ``applied_input`` when it is finite, else 0; clipped to the limits.
-        """
-        start = applied_input if applied_input is not None and math.isfinite(
-            applied_input) else 0.0
-        return min(max(start, self.lower), self.upper)
-
-
-@dataclass(frozen=True)
-class StateLimit:
-    """
-    Soft bounds on one model state over the prediction horizon (state units).
-
-    ``penalty`` weighs the slack that softens the bound, both quadratically and
-    linearly (an exact penalty: above the constraint's Lagrange multiplier the
-    bound holds whenever it can).  The default makes the bound practically hard;
-    a small one lets the controller trade a brief violation for performance
-    (e.g. the initial inverse response of depth, a right-half-plane zero).
-    ``first_sample`` is the first prediction sample the bound applies to: a state
-    the input reaches only through integrators and the actuator lag is fixed for
-    the first samples by the present state, and bounding it there only asks the
-    QP for a dead-beat correction (large alternating moves) it cannot make.
-    """
-
-    state: str
-    lower: float = -math.inf
-    upper: float = math.inf
-    penalty: float = 1e8
-    first_sample: int = 1
-
-    def __post_init__(self):
-        if math.isnan(self.lower) or math.isnan(self.upper) or not self.lower < self.upper:
-            raise ValueError(f'state limit on {self.state!r} needs lower < upper, got '
-                             f'{self.lower}, {self.upper}')
-        if not self.penalty > 0.0:
-            raise ValueError(f'state limit penalty must be positive, got {self.penalty}')
-        if not (isinstance(self.first_sample, int) and self.first_sample >= 1):
-            raise ValueError(f'state limit first_sample must be an integer >= 1, got '
-                             f'{self.first_sample}')
-
-
-class StepStatus(enum.Enum):
-    """How a control step was computed."""
-
-    UNCONSTRAINED = 0
-    CONSTRAINED = 1
-    FALLBACK = 2
-
-
-@dataclass(frozen=True)
-class StepResult:
-    """
-    Outcome of one control step.
-
-    ``input`` is the command to hold for one period (input unit), ``active_constraints``
-    the number of constraints active at the QP solution, ``solve_time`` the wall time of
-    the step (s), ``slack`` the largest state-constraint softening, ``message`` a reason
-    for anything unusual (empty when all is well).  ``unreachable`` is True when the
-    input has sat at a magnitude limit, wanting more, for :data:`UNREACHABLE_PERIODS`
-    periods while the output error did not shrink: the set point cannot be reached
-    with the actuator available (``message`` says which limit).
-    """
-
-    input: float  # noqa: A003 - the MPC input u, the name used throughout the paper
-    status: StepStatus
-    active_constraints: int = 0
-    solve_time: float = 0.0
-    slack: float = 0.0
-    message: str = ''
-    unreachable: bool = False
 
 
 class Controller:
@@ -326,14 +229,14 @@ class Controller:
         self._qp_f_slack = penalties
         self._qp_linear = U @ self.design.eta_gain
         self._qp_blower = np.concatenate([np.zeros(n_slack),
-                                          np.full(self._G.shape[0], -_INFINITY)])
+                                          np.full(self._G.shape[0], -INFINITY)])
         self._n_slack = n_slack
         # Fallback QP with the hard rows only (input magnitude and rate): always feasible.
         hard = slack_of_row == -1
         self._hard_H = np.eye(terms)
         self._hard_A = np.ascontiguousarray(G_xi[hard])
         self._hard_rows = hard
-        self._hard_blower = np.full(int(hard.sum()), -_INFINITY)
+        self._hard_blower = np.full(int(hard.sum()), -INFINITY)
         self._omega_factor_inverse = solve_triangular(U, np.eye(terms))
 
     def reset(self, previous_input: Optional[float] = None) -> None:
@@ -466,7 +369,7 @@ class Controller:
     def _solve_qp(self, x: np.ndarray, h: np.ndarray):
         """Solve the full QP; return (eta, active count, max slack) or None on failure."""
         f = np.concatenate([self._qp_f_slack, self._qp_linear @ x])
-        bupper = np.concatenate([np.full(self._n_slack, _INFINITY), h])
+        bupper = np.concatenate([np.full(self._n_slack, INFINITY), h])
         solution = solve_qp(self._qp_H, f, self._qp_A, bupper, self._qp_blower, self._sense)
         if solution is None:
             self._sense[:] = 0
@@ -498,31 +401,3 @@ def _state_weight(model: LinearModel, settings: MpcSettings) -> Optional[np.ndar
         index = model.state_index(name)
         Q[index, index] = weight / settings.output_weight
     return Q
-
-
-def solve_qp(H: np.ndarray, f: np.ndarray, A: np.ndarray, bupper: np.ndarray,
-             blower: np.ndarray, sense: Optional[np.ndarray] = None):
-    """
-    Solve min 1/2 z^T H z + f^T z s.t. blower <= [z_bounds; A z] <= bupper with DAQP.
-
-    DAQP's dual active-set iteration can declare a degenerate problem infeasible
-    (exit flag -1): with the fin at its limit dozens of input rows are active at
-    once, and the state-limit rows of the unstable prediction are nearly parallel.
-    The slack problems of :class:`Controller` are feasible by construction, so an
-    infeasibility report is retried with DAQP's proximal-point iteration
-    (``eps_prox``), which converges to the same, exact solution.  Returns
-    (z, active-set mask) or None; never raises.
-
-    :param sense: DAQP constraint types / warm-start active set, or None.
-    """
-    for settings in ({}, {'eps_prox': _PROXIMAL}):
-        try:
-            z, _, exitflag, info = daqp.solve(H, f, A, bupper, blower, sense, **settings)
-        except Exception:  # noqa: B902 - a solver error must never escape a control step
-            return None
-        if exitflag == _DAQP_OPTIMAL and np.all(np.isfinite(z)):
-            return z, np.asarray(info['lam']) != 0.0
-        if exitflag != _DAQP_INFEASIBLE:
-            return None
-        sense = None
-    return None

@@ -53,7 +53,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 import numpy as np
 
 from .autopilot import AXES, AXIS_SPECS, node_name, SETPOINT_FIELDS
-from .controller import StepStatus
+from .control_law import StepStatus
 from .frames import wrap_angle
 from .scenarios import AxisSchedule, Scenario
 from .simulation import Trajectory

@@ -27,7 +27,7 @@ import time
 from typing import Optional, Sequence, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS
-from auv_mpc_ros.core.controller import StepResult, StepStatus
+from auv_mpc_ros.core.control_law import StepResult, StepStatus
 from auv_mpc_ros.core.frames import wrap_angle
 from auv_mpc_ros.core.scenarios import AxisSchedule, Scenario, Schedule, SETPOINT_NAMES
 from auv_mpc_ros.core.simulation import Trajectory

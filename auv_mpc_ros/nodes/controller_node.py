@@ -45,7 +45,7 @@ import time
 from typing import Dict, Mapping, Optional, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, AxisController, build_axis_controller, node_name
-from auv_mpc_ros.core.controller import StepResult, StepStatus
+from auv_mpc_ros.core.control_law import StepResult, StepStatus
 from auv_mpc_ros.core.envelope import ENVELOPE_CHECKS, ENVELOPES
 from auv_mpc_ros.core.scenarios import SETPOINT_STATE_FIELDS
 from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityBounds, \

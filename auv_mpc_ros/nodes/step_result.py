@@ -26,7 +26,7 @@ about 1 Hz.
 import math
 from typing import Dict, Optional
 
-from auv_mpc_ros.core.controller import StepResult
+from auv_mpc_ros.core.control_law import StepResult
 from auv_mpc_ros.nodes.conversions import NANOSECONDS
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
