@@ -36,10 +36,10 @@ import math
 
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.dive_bound import steepest_descent
-from auv_mpc_ros.core.metrics import manoeuvre_reversals, params_limits, REVERSAL_DEAD_BAND, \
-    reversals, total_variation, trajectory_metrics
+from auv_mpc_ros.core.metrics import params_limits, REVERSAL_DEAD_BAND, trajectory_metrics
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.scenarios import load_scenario
+from auv_mpc_ros.core.signal_metrics import manoeuvre_reversals, reversals, total_variation
 from auv_mpc_ros.core.simulation import run_scenario
 import numpy as np
 

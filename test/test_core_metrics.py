@@ -17,10 +17,11 @@ import math
 
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.metrics import (
-    axis_metrics, AxisLimits, integral_absolute_error, last_step, limits_from_params,
-    metrics_markdown, metrics_table, overshoot, params_limits, rise_time, settling_time,
-    total_variation)
+    axis_metrics, AxisLimits, last_step, limits_from_params, metrics_markdown, metrics_table,
+    params_limits)
 from auv_mpc_ros.core.scenarios import AxisSchedule, Sine
+from auv_mpc_ros.core.signal_metrics import (
+    integral_absolute_error, overshoot, rise_time, settling_time, total_variation)
 import numpy as np
 import pytest
 

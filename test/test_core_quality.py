@@ -18,7 +18,7 @@ import math
 
 from auv_mpc_ros.core.autopilot import controller_from_params, match_plant, node_name
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.metrics import hold_excursion, manoeuvre_reversals, reversals
+from auv_mpc_ros.core.signal_metrics import hold_excursion, manoeuvre_reversals, reversals
 import numpy as np
 import pytest
 from quality_runs import flown

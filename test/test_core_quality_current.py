@@ -17,7 +17,7 @@
 import math
 
 from auv_mpc_ros.core.current import CurrentObserver, STRAIGHT_YAW_RATE
-from auv_mpc_ros.core.metrics import hold_excursion
+from auv_mpc_ros.core.signal_metrics import hold_excursion
 from auv_mpc_ros.core.vehicle import VehicleState
 import numpy as np
 import pytest

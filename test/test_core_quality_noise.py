@@ -20,7 +20,7 @@ from auv_mpc_ros.core.autopilot import build_axis_controller, HOLD_BAND, HOLD_FI
     HOLD_WEIGHT, match_plant, node_name
 from auv_mpc_ros.core.axis_controller import CommandFilter, HOLD_DWELL_PERIODS
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.metrics import reversals, total_variation
+from auv_mpc_ros.core.signal_metrics import reversals, total_variation
 from auv_mpc_ros.core.simulation import run_scenario
 from auv_mpc_ros.core.vehicle import VehicleState
 import numpy as np
