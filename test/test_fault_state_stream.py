@@ -123,12 +123,12 @@ def test_a_second_state_publisher_is_an_error_and_a_failsafe(ros):
     node = controller(ros, 'depth')
     hold_depth(ros, probe, node)
     probe.feed(node, VehicleState(u=1.54, down=10.0), NS)
-    node.check_graph()
+    node.graph.check()
     assert probe.step(node, 'depth')[2].level == DiagnosticStatus.OK
     intruder = ros.add(rclpy.create_node('second_plant', namespace=ros.ns, context=ros.context))
     publisher = intruder.create_publisher(Odometry, qos.ODOM_TOPIC, qos.STATE_QOS)
     assert ros.spin(lambda: node.count_publishers(node.resolve_topic_name('odom')) == 2)
-    node.check_graph()
+    node.graph.check()
     probe.feed(node, VehicleState(u=1.54, down=10.0), 2 * NS)
     result, command, status = probe.step(node, 'depth')
     assert node.failsafe is Failsafe.PUBLISHERS and status.level == DiagnosticStatus.ERROR
@@ -136,7 +136,7 @@ def test_a_second_state_publisher_is_an_error_and_a_failsafe(ros):
     assert probe.logged(node, Log.ERROR, 'failsafe (more than one state publisher)')
     intruder.destroy_publisher(publisher)
     assert ros.spin(lambda: node.count_publishers(node.resolve_topic_name('odom')) == 1)
-    node.check_graph()
+    node.graph.check()
     probe.feed(node, VehicleState(u=1.54, down=10.0), 3 * NS)
     assert probe.step(node, 'depth')[2].level == DiagnosticStatus.OK and node.failsafe is None
 
@@ -280,7 +280,7 @@ def test_heading_beyond_two_pi_warns_and_wrong_type_publishers_are_reported(ros)
         other.create_publisher(String, qos.SETPOINT_TOPICS['steering'], qos.reliable(1))
         assert ros.spin(lambda: any(p.node_name == 'typo' for p in
                                     node.get_publishers_info_by_topic(node.setpoint_input.topic)))
-        node.check_graph()
+        node.graph.check()
         probe.feed(node, VehicleState(u=1.54), NS)
         status = probe.step(node, 'steering')[2]
         assert status.level == DiagnosticStatus.WARN and 'std_msgs/msg/String' in status.message

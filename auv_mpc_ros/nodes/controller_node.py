@@ -53,12 +53,14 @@ from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityB
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.conversions import NANOSECONDS
+from auv_mpc_ros.nodes.diagnostics import diagnostic_array
+from auv_mpc_ros.nodes.input_graph import InputGraph
 from auv_mpc_ros.nodes.node_process import run_node
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, watch_parameters
 from auv_mpc_ros.nodes.setpoint_input import REPORT_PERIOD, SetpointInput
 from auv_mpc_ros.nodes.state_input import StateInput
 from auv_mpc_ros.nodes.step_result import step_message
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType, JumpThreshold, TimeJump
 from rclpy.duration import Duration
@@ -67,7 +69,6 @@ from std_msgs.msg import Float64, Float64MultiArray
 
 _WARN_PERIOD = REPORT_PERIOD  # s between repeated warnings
 _GRAPH_PERIOD = 1.0  # steady s between two looks at the publishers of the input topics
-_SETPOINT_TYPE = 'std_msgs/msg/Float64'
 _LEVELS = {StepStatus.UNCONSTRAINED: DiagnosticStatus.OK,
            StepStatus.CONSTRAINED: DiagnosticStatus.OK,
            StepStatus.FALLBACK: DiagnosticStatus.WARN}
@@ -140,13 +141,14 @@ class ControllerNode(Node):
         self._output_field = SETPOINT_STATE_FIELDS[self.controller.setpoint_field]
         self._guard = SlewGuard(self.params['limits.input_min'], self.params['limits.input_max'],
                                 self.params['limits.input_rate_max'])
-        self._graph_problems: Dict[str, str] = {}
         self._stepped_stamp = -1
         #: The set point; its subscriptions come first (see :class:`SetpointInput`).
         self.setpoint_input = SetpointInput(self, axis, lambda: self.controller,
                                             self._maybe_step_lockstep)
         #: The state stream: odom + actuators, checked and in stamp order.
         self.inputs = StateInput(self, self.params, self._maybe_step_lockstep, self._restart)
+        #: The publishers of those inputs, looked at every second.
+        self.graph = InputGraph(self, self.setpoint_input.topic)
         self._command_publisher = self.create_publisher(
             Float64, qos.COMMAND_TOPICS[axis], qos.COMMAND_QOS)
         self._diagnostics_publisher = self.create_publisher(
@@ -158,7 +160,7 @@ class ControllerNode(Node):
         self._started = time.monotonic()
         self.timer = None if self.lockstep else self.create_timer(
             self.control_period, self._guarded_step)
-        self.create_timer(_GRAPH_PERIOD, self.check_graph,
+        self.create_timer(_GRAPH_PERIOD, self.graph.check,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         # Sim time going back (a restarted simulation): the held state is from the future.
         self._jump_handle = self.get_clock().create_jump_callback(
@@ -224,35 +226,6 @@ class ControllerNode(Node):
         self._publish_diagnostics(level, '; '.join(messages), result, age)
         return result
 
-    def check_graph(self) -> None:
-        """
-        Look at the publishers of the input topics (every second, on a steady timer).
-
-        More than one publisher on ``odom`` or ``actuators`` (two plants, or a
-        replay) puts the node in failsafe; a set-point publisher of the wrong
-        type (invisible otherwise) is reported WARN.
-        """
-        problems = {}
-        for topic in (qos.ODOM_TOPIC, qos.ACTUATORS_TOPIC):
-            name = self.resolve_topic_name(topic)
-            publishers = self.get_publishers_info_by_topic(name)
-            if len(publishers) > 1:
-                nodes = sorted(f'{p.node_namespace.rstrip("/")}/{p.node_name}'
-                               for p in publishers)
-                problems[topic] = f'{len(publishers)} publishers on {name}: {nodes}'
-        wrong = sorted({f'{p.node_namespace.rstrip("/")}/{p.node_name} ({p.topic_type})'
-                        for p in self.get_publishers_info_by_topic(self.setpoint_input.topic)
-                        if p.topic_type != _SETPOINT_TYPE})
-        if wrong:
-            problems['setpoint'] = (f'set-point publishers of the wrong type on '
-                                    f'{self.setpoint_input.topic} (not {_SETPOINT_TYPE}): '
-                                    f'{wrong}')
-        for key, problem in problems.items():
-            if self._graph_problems.get(key) != problem:
-                log = self.get_logger().warn if key == 'setpoint' else self.get_logger().error
-                log(problem)
-        self._graph_problems = problems
-
     @property
     def setpoint(self) -> Optional[float]:
         """Return the set point in force, or None before the first one."""
@@ -280,20 +253,16 @@ class ControllerNode(Node):
         # failing on an overloaded machine) must say so where the user looks: the log.
         waited = time.monotonic() - self._started
         if waited > self.params['failsafe.stale_periods'] * self.control_period:
-            odom, actuators = (self.resolve_topic_name(topic)
-                               for topic in (qos.ODOM_TOPIC, qos.ACTUATORS_TOPIC))
             self.get_logger().warn(
-                f'no state after {waited:.1f} s: nothing commanded; {odom} has '
-                f'{self.count_publishers(odom)} publisher(s), {actuators} '
-                f'{self.count_publishers(actuators)}', throttle_duration_sec=_WARN_PERIOD)
+                f'no state after {waited:.1f} s: nothing commanded; '
+                f'{self.graph.state_publishers()}', throttle_duration_sec=_WARN_PERIOD)
 
     def _failsafe_reason(self, grade: Freshness, age: float) -> Tuple[Optional[Failsafe], str]:
         if grade is Freshness.FAILSAFE:
             stale_after = self.params['failsafe.stale_periods'] * self.control_period
             return Failsafe.STALE, (f'no valid state for {age:.2f} s (more than '
                                     f'{stale_after:.2f} s)')
-        spoofed = [self._graph_problems[topic] for topic in (qos.ODOM_TOPIC, qos.ACTUATORS_TOPIC)
-                   if topic in self._graph_problems]
+        spoofed = self.graph.state_problems()
         if spoofed:
             return Failsafe.PUBLISHERS, '; '.join(spoofed)
         if self._envelope is not None:
@@ -355,8 +324,8 @@ class ControllerNode(Node):
         return True
 
     def _problems(self):
-        graph = [self._graph_problems['setpoint']] if 'setpoint' in self._graph_problems else []
-        return [p for p in (self.setpoint_input.problem(), self.inputs.problem) if p] + graph
+        return [p for p in (self.setpoint_input.problem(), self.inputs.problem) if p] \
+            + self.graph.setpoint_problems()
 
     def _publish_diagnostics(self, level: bytes, message: str,
                              result: Optional[StepResult] = None, age: float = math.nan) -> None:
@@ -390,15 +359,10 @@ class ControllerNode(Node):
                            'solve_time_ms': f'{1e3 * result.solve_time:.3f}',
                            'active_constraints': str(result.active_constraints),
                            'slack': repr(result.slack)})
-        status = DiagnosticStatus(
-            level=level, name=self.get_fully_qualified_name(), message=message,
-            hardware_id=self.get_namespace().strip('/') or qos.NAMESPACE,
-            values=[KeyValue(key=key, value=value) for key, value in values.items()])
-        array = DiagnosticArray(status=[status])
         # In lockstep the stamp names the instant (the state's stamp) the status belongs to.
-        array.header.stamp = conversions.time_message(self.inputs.stamp) if self.lockstep \
+        stamp = conversions.time_message(self.inputs.stamp) if self.lockstep \
             else self.get_clock().now().to_msg()
-        self._diagnostics_publisher.publish(array)
+        self._diagnostics_publisher.publish(diagnostic_array(self, level, message, values, stamp))
 
     def _guarded_step(self) -> None:
         self._throttle_diagnostics = True  # the periodic steps; a direct step() always reports

@@ -51,9 +51,10 @@ from auv_mpc_ros.core.guide import GUIDANCE_NODE, guidance_settings, make_guide
 from auv_mpc_ros.core.mission import find_mission_file, load_mission
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.diagnostics import diagnostic_array
 from auv_mpc_ros.nodes.node_process import params_files, run_node
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, watch_parameters
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
@@ -237,14 +238,9 @@ class GuidanceNode(Node):
                            'along_track': f'{output.along_track:.3f}',
                            'cross_track': f'{output.cross_track:.3f}',
                            'crab': f'{output.crab:.5f}'})
-        status = DiagnosticStatus(
-            level=level, name=self.get_fully_qualified_name(), message=message,
-            hardware_id=self.get_namespace().strip('/') or qos.NAMESPACE,
-            values=[KeyValue(key=key, value=value) for key, value in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = conversions.time_message(self._odom_stamp) if (
+        stamp = conversions.time_message(self._odom_stamp) if (
             self.lockstep and self._odom_stamp >= 0) else self.get_clock().now().to_msg()
-        self._diagnostics_publisher.publish(array)
+        self._diagnostics_publisher.publish(diagnostic_array(self, level, message, values, stamp))
 
     def _guarded_step(self) -> None:
         try:

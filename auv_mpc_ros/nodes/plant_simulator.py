@@ -50,10 +50,11 @@ from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.plants import actuator_limits, initial_state, make_plant
 from auv_mpc_ros.core.vehicle import Commands
 from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.diagnostics import diagnostic_array
 from auv_mpc_ros.nodes.node_process import params_files, run_node
 from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -212,13 +213,8 @@ class PlantSimulator(Node):
                   'vehicle_failsafe': str(bool(self.stale_axes)),
                   'stale_commands': ','.join(self.stale_axes),
                   'waiting_for': ','.join(sorted(self._waiting))}
-        status = DiagnosticStatus(
-            level=level, name=self.get_fully_qualified_name(), message=message,
-            hardware_id=self.get_namespace().strip('/') or qos.NAMESPACE,
-            values=[KeyValue(key=key, value=value) for key, value in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diagnostics_publisher.publish(array)
+        self._diagnostics_publisher.publish(diagnostic_array(
+            self, level, message, values, self.get_clock().now().to_msg()))
 
     def add_instant_hook(self, hook: Callable[[float], None]) -> None:
         """
