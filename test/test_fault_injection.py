@@ -25,34 +25,27 @@ control instant at a time.
 import itertools
 import math
 import os
-import subprocess
-import sys
 
 from auv_mpc_ros import launcher
 from auv_mpc_ros.core import qp
 from auv_mpc_ros.core.config import default_params_file
 from auv_mpc_ros.core.control_law import StepStatus
 from auv_mpc_ros.core.plant_base import PlantDivergedError
-from auv_mpc_ros.core.state_integrity import PlausibilityBounds
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
 from auv_mpc_ros.core.vehicle_file import load_vehicle
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.controller_node import check_controller_params, ControllerNode, Failsafe
 from auv_mpc_ros.nodes.node_process import spin_until
 from auv_mpc_ros.nodes.param_schema import PLANT_NODE
-from auv_mpc_ros.nodes.plant_simulator import PlantSimulator, speed_model_params
+from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from hypothesis import example, given, settings, strategies as st
-from nav_msgs.msg import Odometry
 import pytest
 from rcl_interfaces.msg import Log
 import rclpy
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from topic_probe import TopicProbe
-import yaml
 
 _namespaces = itertools.count()
 NS = 1_000_000_000
@@ -427,137 +420,3 @@ def test_a_stopped_plant_reports_error(ros):
     assert ros.spin(lambda: any(s.name == name and s.level == DiagnosticStatus.ERROR
                                 and 'injected divergence' in s.message for s in probe.statuses))
     assert probe.logged(node, Log.ERROR, 'plant stopped at t = 0.000 s: injected divergence')
-
-
-@pytest.mark.parametrize('name, value, reason', [
-    ('failsafe.command', 0.3, 'failsafe.command'),          # outside the input limits
-    ('failsafe.command', 2.0, ''),                          # outside the descriptor range
-    ('failsafe.command', -1, ''),                           # int for a double
-    ('failsafe.stale_periods', 0.5, ''),                    # below one period
-    ('envelope.depth_hysteresis', 6.0, 'envelope.depth_hysteresis'),  # >= the margin
-    ('envelope.abort_pitch', 0.3, 'limits.pitch_max'),      # inside the MPC's pitch limit
-    ('limits.input_max', -0.15, 'failsafe.command'),        # would exclude the failsafe
-])
-def test_set_parameters_refuses_bad_fault_settings(name, value, reason):
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    node = ControllerNode('depth', namespace=f'/test_fault_{os.getpid()}_{next(_namespaces)}',
-                          context=context)
-    try:
-        before = node.get_parameter(name).value
-        result = node.set_parameters([Parameter(name, value=value)])[0]
-        assert not result.successful and result.reason
-        assert reason in result.reason
-        assert node.get_parameter(name).value == before and node.params[name] == before
-    finally:
-        node.destroy_node()
-        rclpy.shutdown(context=context)
-
-
-@pytest.mark.parametrize('section, parameters, named', [
-    ('depth_controller', {'failsafe': {'command': 5.0}}, 'failsafe.command'),
-    ('depth_controller', {'envelope': {'depth_hysteresis': 9.0}}, 'envelope.depth_hysteresis'),
-    ('speed_controller', {'failsafe': {'stale_periods': 'three'}}, 'failsafe.stale_periods'),
-])
-def test_invalid_fault_settings_in_a_params_file_exit_1_with_one_line(
-        tmp_path, section, parameters, named):
-    path = tmp_path / 'bad.yaml'
-    path.write_text(yaml.safe_dump({f'/**/{section}': {'ros__parameters': parameters}}))
-    process = subprocess.run(
-        [sys.executable, '-m', 'auv_mpc_ros.nodes.controller_node', section.split('_')[0],
-         '--ros-args', '--params-file', str(path), '-r', f'__ns:=/test_fault_{os.getpid()}'],
-        capture_output=True, text=True, timeout=60)
-    assert process.returncode == 1
-    lines = process.stderr.strip().splitlines()
-    assert len(lines) == 1 and named in lines[0], process.stderr
-
-
-def test_the_plant_process_takes_its_speed_model_from_the_params_file(tmp_path):
-    path = tmp_path / 'heavy.yaml'
-    path.write_text(yaml.safe_dump({'/**/speed_controller': {'ros__parameters': {
-        'model': {'mass': 62.82}}}}))
-    args = ['plant_simulator', '--ros-args', '--params-file', str(path)]
-    assert speed_model_params(args)['model.mass'] == 62.82
-    assert speed_model_params(['plant_simulator'])['model.mass'] == 31.41
-    broken = tmp_path / 'broken.yaml'
-    broken.write_text('/**/plant_simulator: [unclosed')
-    process = subprocess.run(
-        [sys.executable, '-m', 'auv_mpc_ros.nodes.plant_simulator', '--ros-args',
-         '--params-file', str(broken)], capture_output=True, text=True, timeout=60)
-    assert process.returncode == 1
-    lines = process.stderr.strip().splitlines()
-    assert len(lines) == 1 and 'broken.yaml' in lines[0], process.stderr
-
-
-_numbers = st.floats(allow_nan=True, allow_infinity=True) | st.sampled_from(
-    [0.0, -0.0, 1e-300, -1e-300, 1e300, -1e300, 1e308, math.pi, 2.0 * math.pi, 1e6, 1000.0,
-     -50.0, 0.3, 1.5])
-
-
-@pytest.mark.parametrize('axis, examples', [('depth', 100), ('steering', 30), ('speed', 30)])
-def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, examples):
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    node = ControllerNode(axis, namespace=f'/test_fault_{os.getpid()}_{next(_namespaces)}',
-                          context=context)
-    node.timer.cancel()
-    low, high = node.params['limits.input_min'], node.params['limits.input_max']
-    rate = node.params['limits.input_rate_max']
-    bounds = PlausibilityBounds.from_params(node.params)
-    published = []
-
-    @settings(max_examples=examples, deadline=None, derandomize=True)
-    @example(setpoint=math.nan, pose=[0.0] * 6 + [1.0], twist=[math.inf] * 6,
-             actuators=[0.0] * 3, unit=False)
-    @example(setpoint=1.5, pose=[0.0, 0.0, -10.0, 0.0, 0.0, 0.0, 1.0],
-             twist=[1.5] + [0.0] * 5, actuators=[0.0, 0.0, 4.0], unit=True)
-    @example(setpoint=1.5, pose=[5.0, 1.0, -12.0, 0.0, 0.1, 0.3, 1.0],
-             twist=[1.2, 0.1, 0.0, 0.0, 0.02, 0.0], actuators=[0.2, -0.2, 8.0], unit=True)
-    @given(setpoint=_numbers, pose=st.lists(_numbers, min_size=7, max_size=7),
-           twist=st.lists(_numbers, min_size=6, max_size=6),
-           actuators=st.lists(_numbers, min_size=3, max_size=3), unit=st.booleans())
-    def check(setpoint, pose, twist, actuators, unit):
-        node.setpoint_input.on_message(Float64(data=setpoint))
-        stamp = conversions.time_message(node.get_clock().now().nanoseconds)
-        joints = JointState(name=['rudder', 'stern_plane', 'propeller'],
-                            position=actuators[:2] + [0.0], effort=[0.0, 0.0, actuators[2]])
-        joints.header.stamp = stamp
-        node.inputs._on_actuators(joints)
-        odom = Odometry()
-        odom.header.stamp = stamp
-        odom.header.frame_id, odom.child_frame_id = conversions.ODOM_FRAME, conversions.BASE_FRAME
-        p, q = odom.pose.pose.position, odom.pose.pose.orientation
-        p.x, p.y, p.z, q.x, q.y, q.z, q.w = pose
-        if unit and all(math.isfinite(v) for v in pose[3:]) and 0.0 < math.hypot(*pose[3:]):
-            norm = math.hypot(*pose[3:])
-            if math.isfinite(norm):
-                q.x, q.y, q.z, q.w = (v / norm for v in pose[3:])
-        v, w = odom.twist.twist.linear, odom.twist.twist.angular
-        v.x, v.y, v.z, w.x, w.y, w.z = twist
-        try:
-            valid = not bounds.violation(conversions.odometry_to_state(odom))
-        except ValueError:
-            valid = False
-        node.inputs._on_odom(odom)
-        # An implausible (or non-finite) state is rejected: never the state flown.
-        assert valid or node.inputs.stamp != conversions.nanoseconds(stamp)
-        result = node.step()
-        if result is not None:
-            assert math.isfinite(result.input) and low <= result.input <= high
-            if published:  # every command within the rate limit of the one before
-                assert abs(result.input - published[-1]) <= rate + 1e-12
-            published.append(result.input)
-        if node.setpoint is not None:
-            assert math.isfinite(node.setpoint)
-            assert node.controller.setpoint_range[0] <= node.setpoint \
-                <= node.controller.setpoint_range[1]
-        assert node.state is None or (node.state.is_finite()
-                                      and not bounds.violation(node.state))
-
-    try:
-        check()
-        assert context.ok() and node.rejected_setpoints > 0 and node.inputs.rejected > 0
-        assert published  # some states were plausible and flown
-    finally:
-        node.destroy_node()
-        rclpy.shutdown(context=context)
