@@ -20,7 +20,10 @@ Identification figures: recovery of remus100's own linearisation, and identified
    2000 s per axis: every nonzero entry of the identified A, B against
    :func:`linearise` with its 95 % half-width, and the held-out fit of each state
    against the measured states and against the noise-free true ones (targets:
-   within 5 %, fit >= 95 %).
+   within 5 %, fit >= 95 %); then, with noise, the median and worst entry errors
+   over six seeds for each nominal model (the fit's extra start and prior: none,
+   the params file's as auv_mpc_identify uses it, which for remus100 is the answer,
+   and a wrong file's, every hydrodynamic coefficient 1.5x).
 2. remus100-nomunk and remus100 at hydrodynamic_scale 0.6 and 1.5, identified
    (noise-free) at 1.0 and 1.54 m/s: the survey and the 100 m dive flown with the
    shipped models (remus100's own linearisation and surge model, whatever the
@@ -74,6 +77,8 @@ VARIANTS = {'remus100-nomunk': {'vehicle': 'remus100-nomunk'},
 REVERSAL_BAND = math.radians(0.1)
 #: Identified speeds: those the survey (1.54 then 1.0 m/s) and the dive fly.
 SPEEDS = (1.0, 1.54)
+#: Entries of the structures that are fixed (kinematics), left out of the error summary.
+FIXED_ENTRIES = {'steering': ('A[3,2]',), 'depth': ('A[3,1]', 'A[3,4]', 'A[4,2]')}
 
 
 class _TruthRecorder:
@@ -90,18 +95,25 @@ class _TruthRecorder:
         return getattr(self._plant, name)
 
 
-def recovery(noise: str, duration: float = Excitation().duration) -> None:
-    """
-    Print identified against linearised entries of remus100 at 1.54 m/s.
+#: The nominal models (the fit's extra start and prior) the recovery is run with: none,
+#: the params file's (what auv_mpc_identify uses; for remus100 its own linearisation,
+#: the answer) and a wrong file's (remus100 with every hydrodynamic coefficient 1.5x).
+NOMINALS = {
+    'none': lambda: None,
+    'own file': lambda: _linearised_at(make_plant(load_params()['plant_simulator'])),
+    'file 1.5x': lambda: _linearised_at(make_plant(
+        {**load_params()['plant_simulator'], 'hydrodynamic_scale': 1.5})),
+}
 
-    The held-out fit is printed twice: against the measured states (what the report
-    shows; with sensor noise it cannot reach 100 %: the noise floor) and against the
-    noise-free true states of the same run (the model's own accuracy), each held-out
-    window predicted from its best initial state.  With noise, the median 95 %
-    half-width of the model entries says what the data can determine.
-    """
+
+def _linearised_at(plant):
+    return lambda axis, speed: linearise(plant, speed).get(axis)
+
+
+def _recover(noise: str, duration: float, seed: int, nominal):
+    """Fly the experiment at 1.54 m/s (sensor noise none or shipped) and fit; the results."""
     params = load_params()
-    plant_params = dict(params['plant_simulator'])
+    plant_params = {**params['plant_simulator'], 'seed': seed}
     if noise == 'shipped':
         plant_params.update(identify_cli.shipped_noise(params))
     params = {**params, 'plant_simulator': plant_params}
@@ -110,13 +122,31 @@ def recovery(noise: str, duration: float = Excitation().duration) -> None:
     limits = {axis: (matched[f'{axis}_controller']['limits.input_min'],
                      matched[f'{axis}_controller']['limits.input_max'])
               for axis in STRUCTURES}
+    excitation = Excitation(duration=duration, seed=seed)
     segments = run_experiment(plant, Autopilot.from_params(matched), [1.54],
-                              command_limits=limits, excitation=Excitation(duration=duration))
-    phase = round(Excitation().settle / 0.2) + round(duration / 0.2)
+                              command_limits=limits, excitation=excitation)
+    phase = round(excitation.settle / 0.2) + round(duration / 0.2)
     truth = np.reshape(plant.truth, (len(segments), phase, -1))[:, -segments[0].commands.size:]
-    fits = identify(segments)
-    linear = linearise(make_plant(params['plant_simulator']), 1.54)
-    print(f'\n== remus100 at 1.54 m/s, sensor noise: {noise}, {duration:g} s per axis')
+    fits = identify(segments, nominal=nominal)
+    true_fits = {axis: held_out_fit(fits[axis][1.54], [replace(segments[k], states=truth[k])])
+                 for k, axis in enumerate(s.axis for s in segments)}
+    return fits, true_fits, linearise(make_plant(params['plant_simulator']), 1.54)
+
+
+def recovery(noise: str, duration: float = Excitation().duration,
+             nominal: str = 'own file') -> None:
+    """
+    Print identified against linearised entries of remus100 at 1.54 m/s (seed 0).
+
+    The held-out fit is printed twice: against the measured states (what the report
+    shows; with sensor noise it cannot reach 100 %: the noise floor) and against the
+    noise-free true states of the same run (the model's own accuracy), each held-out
+    window predicted from its best initial state.  With noise, the median 95 %
+    half-width of the model entries says what the data can determine.
+    """
+    fits, true_fits, linear = _recover(noise, duration, 0, NOMINALS[nominal]())
+    print(f'\n== remus100 at 1.54 m/s, sensor noise: {noise}, {duration:g} s per axis, '
+          f'nominal: {nominal}, seed 0')
     print(f'{"axis":>9} {"entry":>7} {"linearised":>11} {"identified":>11} {"error %":>8} '
           f'{"95 % +/- %":>10}')
     for axis in ('steering', 'depth'):
@@ -129,24 +159,52 @@ def recovery(noise: str, duration: float = Excitation().duration) -> None:
             widths += [] if math.isnan(half) else [half]
             print(f'{axis:>9} {name:>7} {theirs:>11.4g} {ours:>11.4g} {error:>8.1f} '
                   f'{half:>10.1f}')
-        k = [s.axis for s in segments].index(axis)
-        true_fit = held_out_fit(fit, [replace(segments[k], states=truth[k])])
         print(f'{axis:>9} worst entry error {worst:.1f} %, median 95 % half-width '
               f'{np.median(widths):.1f} %')
         print(f'{axis:>9} held-out fit, measured: '
               + ', '.join(f'{n} {v:.1f}' for n, v in fit.fit.items()) + ' %')
         print(f'{axis:>9} held-out fit, true states: '
-              + ', '.join(f'{n} {v:.1f}' for n, v in true_fit.items()) + ' %')
+              + ', '.join(f'{n} {v:.1f}' for n, v in true_fits[axis].items()) + ' %')
     speed = fits['speed'][1.54]
     reference = {'a': -2 * 1.62 * 1.54 / 31.41, 'b': 0.9 / 31.41, 'tau': 0.5}
     found = {'a': speed.model.A[0, 0], 'b': speed.model.B[0, 0],
              'tau': speed.actuator_time_constant}
-    k = [s.axis for s in segments].index('speed')
-    true_fit = held_out_fit(speed, [replace(segments[k], states=truth[k])])
     print('    speed ' + ', '.join(
         f'{k} {found[k]:.4g} (linearised {reference[k]:.4g}, '
         f'{100 * (found[k] - reference[k]) / reference[k]:+.1f} %)' for k in reference)
-        + f', held-out fit u {speed.fit["u"]:.1f} % measured, {true_fit["u"]:.1f} % true')
+        + f', held-out fit u {speed.fit["u"]:.1f} % measured, '
+        f'{true_fits["speed"]["u"]:.1f} % true')
+
+
+def noisy_recovery(seeds=range(6), duration: float = Excitation().duration) -> None:
+    """
+    Print, per nominal, the entry errors with the shipped sensor noise over ``seeds``.
+
+    Each seed is another sensor-noise draw and another PRBS: per entry the median
+    and the worst |error| over the seeds, and the least held-out fit against the
+    true states.  One seed says little: the errors spread over a factor of ten.
+    """
+    print(f'\n== remus100 at 1.54 m/s, shipped sensor noise, {duration:g} s per axis, '
+          f'seeds {list(seeds)}: |error| % median / worst over the seeds')
+    for label, make in NOMINALS.items():
+        nominal = make()
+        errors: Dict[str, list] = {}
+        least: Dict[str, float] = {}
+        for seed in seeds:
+            fits, true_fits, linear = _recover('shipped', duration, seed, nominal)
+            for axis in ('steering', 'depth'):
+                model = fits[axis][1.54].model
+                for name, (ours, theirs) in _entries(axis, model, linear[axis]).items():
+                    if name not in FIXED_ENTRIES[axis]:
+                        errors.setdefault(f'{axis} {name}', []).append(
+                            abs(100.0 * (ours - theirs) / theirs))
+                for state, value in true_fits[axis].items():
+                    least[state] = min(least.get(state, math.inf), value)
+        print(f'  nominal {label}: ' + ', '.join(
+            f'{name} {np.median(v):.0f}/{max(v):.0f}' for name, v in errors.items()))
+        worst = max(errors, key=lambda name: max(errors[name]))
+        print(f'  nominal {label}: worst {worst} {max(errors[worst]):.0f} %; least held-out '
+              'fit, true states: ' + ', '.join(f'{n} {v:.1f}' for n, v in least.items()) + ' %')
 
 
 def _entries(axis: str, model, reference) -> Dict[str, tuple]:
@@ -350,7 +408,8 @@ def _cell(value) -> str:
 
 if __name__ == '__main__':
     recovery('none')
-    for seconds in (Excitation().duration, 2000.0):
-        recovery('shipped', seconds)
+    recovery('shipped')
+    recovery('shipped', 2000.0)
+    noisy_recovery()
     comparison()
     model_error()
