@@ -43,7 +43,20 @@ _namespaces = itertools.count()
 
 
 @pytest.fixture
-def ros(request):
+def context():
+    """Give a test a private, initialised rclpy Context; shut down after the test."""
+    import rclpy  # only once the environment above is set
+
+    context = rclpy.context.Context()
+    rclpy.init(context=context)
+    try:
+        yield context
+    finally:
+        rclpy.shutdown(context=context)
+
+
+@pytest.fixture
+def ros(request, context):
     """
     Give a test a private rclpy Context with one SingleThreadedExecutor.
 
@@ -51,13 +64,10 @@ def ros(request):
     ``ros.spin(predicate, timeout)`` spins until the predicate holds (bounded);
     ``ros.ns`` is a namespace unique to the test.
     """
-    import rclpy  # only once the environment above is set
     from rclpy.executors import SingleThreadedExecutor
 
     from auv_mpc_ros.nodes.node_process import spin_until
 
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
     executor = SingleThreadedExecutor(context=context)
     nodes = []
     namespace = f'/{request.module.__name__}_{os.getpid()}_{next(_namespaces)}'
@@ -75,4 +85,3 @@ def ros(request):
         executor.shutdown()
         for node in nodes:
             node.destroy_node()
-        rclpy.shutdown(context=context)

@@ -23,18 +23,7 @@ from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes.controller_node import ControllerNode
 from auv_mpc_ros.nodes.params import ParameterError
 import pytest
-import rclpy
 from rclpy.parameter import Parameter
-
-
-@pytest.fixture
-def context():
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    try:
-        yield context
-    finally:
-        rclpy.shutdown(context=context)
 
 
 @pytest.mark.parametrize('axis, overrides, law', [

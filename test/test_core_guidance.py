@@ -161,6 +161,15 @@ def guide():
     return Guide(GuidanceSettings(), depth_range=(0.0, 100.0), speed_range=(0.0, 2.5))
 
 
+def guide_flown_north():
+    """Return a guide after 100 m north on a straight path, 0.5 m off it: it crabs."""
+    flying = guide()
+    flying.set_path(straight(length=500.0))
+    for north in range(0, 100, 2):
+        flying.step(float(north), 0.5, 20.0)
+    return flying
+
+
 @pytest.mark.parametrize('waypoint, message', [
     (Waypoint(100.0, 0.0, 150.0, SPEED), 'depth'),
     (Waypoint(100.0, 0.0, 10.0, 3.0), 'speed'),
@@ -183,10 +192,7 @@ def test_the_guide_has_nothing_to_say_without_a_path():
 
 
 def test_a_new_path_starts_from_the_vehicle_bumplessly():
-    flying = guide()
-    flying.set_path(straight(length=500.0))
-    for north in range(0, 100, 2):
-        flying.step(float(north), 0.5, 20.0)
+    flying = guide_flown_north()
     crab = flying.follower.crab
     assert crab != 0.0
     flying.set_path([Waypoint(100.0, 200.0, 40.0, 1.2), Waypoint(300.0, 200.0, 40.0, 1.2)])
@@ -201,10 +207,7 @@ def test_a_new_path_starts_from_the_vehicle_bumplessly():
 
 
 def test_a_new_path_along_the_same_current_keeps_the_current_estimate():
-    flying = guide()
-    flying.set_path(straight(length=500.0))
-    for north in range(0, 100, 2):
-        flying.step(float(north), 0.5, 20.0)
+    flying = guide_flown_north()
     crab = flying.follower.crab
     flying.set_path([Waypoint(100.0, 0.5, 20.0, 1.2), Waypoint(300.0, 0.5, 20.0, 1.2)])
     output = flying.step(100.0, 0.5, 20.0)

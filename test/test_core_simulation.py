@@ -175,6 +175,15 @@ def assert_within_limits(metrics):
         assert axis_metrics.rate_violations == 0, axis_metrics
 
 
+def assert_step(metrics, axis, rise, settling, overshoot_percent, steady_state_error):
+    """Bound the step response of ``axis`` (times in s, overshoot in %) and the limits."""
+    step = metrics[axis]
+    assert step.rise_time <= rise and step.settling_time <= settling
+    assert step.overshoot_percent <= overshoot_percent
+    assert abs(step.steady_state_error) <= steady_state_error
+    assert_within_limits(metrics)
+
+
 # The paper's four scenarios on the paper's own (linear) plant.
 
 
@@ -193,10 +202,7 @@ def test_linear_depth_step_settles_at_the_pitch_bound():
 
 def test_linear_heading_step():
     _, metrics = metrics_of('paper-heading-step', 'linear')
-    heading = metrics['steering']
-    assert heading.rise_time <= 4.0 and heading.settling_time <= 8.0
-    assert heading.overshoot_percent <= 5.0 and abs(heading.steady_state_error) <= 1e-3
-    assert_within_limits(metrics)
+    assert_step(metrics, 'steering', 4.0, 8.0, 5.0, 1e-3)
 
 
 def test_linear_heading_sine_is_tracked_with_a_small_lag():
@@ -212,10 +218,7 @@ def test_linear_heading_sine_is_tracked_with_a_small_lag():
 
 def test_linear_speed_step_from_rest():
     _, metrics = metrics_of('paper-speed', 'linear')
-    speed = metrics['speed']
-    assert speed.rise_time <= 5.0 and speed.settling_time <= 8.0
-    assert speed.overshoot_percent <= 2.0 and abs(speed.steady_state_error) <= 1e-3
-    assert_within_limits(metrics)
+    assert_step(metrics, 'speed', 5.0, 8.0, 2.0, 1e-3)
 
 
 def test_linear_survey_settles_every_leg():
@@ -252,10 +255,7 @@ def test_remus100_depth_step():
 
 def test_remus100_heading_step():
     _, metrics = metrics_of('paper-heading-step', 'remus100')
-    heading = metrics['steering']
-    assert heading.rise_time <= 4.0 and heading.settling_time <= 10.0
-    assert heading.overshoot_percent <= 20.0 and abs(heading.steady_state_error) <= 0.01
-    assert_within_limits(metrics)
+    assert_step(metrics, 'steering', 4.0, 10.0, 20.0, 0.01)
     assert_held(metrics, 'depth', 0.1)
     assert_held(metrics, 'speed', 0.15)
 
@@ -271,10 +271,7 @@ def test_remus100_heading_sine():
 
 def test_remus100_speed_step():
     _, metrics = metrics_of('paper-speed', 'remus100')
-    speed = metrics['speed']
-    assert speed.rise_time <= 8.0 and speed.settling_time <= 12.0
-    assert speed.overshoot_percent <= 5.0 and abs(speed.steady_state_error) <= 0.01
-    assert_within_limits(metrics)
+    assert_step(metrics, 'speed', 8.0, 12.0, 5.0, 0.01)
     assert_held(metrics, 'depth', 0.1)
 
 

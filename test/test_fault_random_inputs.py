@@ -14,9 +14,7 @@
 
 """Random set points and states (hypothesis): the commands stay finite and within limits."""
 
-import itertools
 import math
-import os
 
 from auv_mpc_ros.core.state_integrity import PlausibilityBounds
 from auv_mpc_ros.nodes import conversions
@@ -24,11 +22,8 @@ from auv_mpc_ros.nodes.controller_node import ControllerNode
 from hypothesis import example, given, settings, strategies as st
 from nav_msgs.msg import Odometry
 import pytest
-import rclpy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
-
-_namespaces = itertools.count()
 
 
 _numbers = st.floats(allow_nan=True, allow_infinity=True) | st.sampled_from(
@@ -37,11 +32,8 @@ _numbers = st.floats(allow_nan=True, allow_infinity=True) | st.sampled_from(
 
 
 @pytest.mark.parametrize('axis, examples', [('depth', 100), ('steering', 30), ('speed', 30)])
-def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, examples):
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    node = ControllerNode(axis, namespace=f'/test_fault_{os.getpid()}_{next(_namespaces)}',
-                          context=context)
+def test_random_setpoints_and_states_keep_commands_finite_and_limited(ros, axis, examples):
+    node = ros.add(ControllerNode(axis, namespace=ros.ns, context=ros.context))
     node.timer.cancel()
     low, high = node.params['limits.input_min'], node.params['limits.input_max']
     rate = node.params['limits.input_rate_max']
@@ -96,10 +88,6 @@ def test_random_setpoints_and_states_keep_commands_finite_and_limited(axis, exam
         assert node.state is None or (node.state.is_finite()
                                       and not bounds.violation(node.state))
 
-    try:
-        check()
-        assert context.ok() and node.rejected_setpoints > 0 and node.inputs.rejected > 0
-        assert published  # some states were plausible and flown
-    finally:
-        node.destroy_node()
-        rclpy.shutdown(context=context)
+    check()
+    assert ros.context.ok() and node.rejected_setpoints > 0 and node.inputs.rejected > 0
+    assert published  # some states were plausible and flown

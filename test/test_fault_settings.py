@@ -14,7 +14,6 @@
 
 """Bad fault settings: refused by set_parameters, or one line and exit 1 from a params file."""
 
-import itertools
 import os
 import subprocess
 import sys
@@ -22,11 +21,8 @@ import sys
 from auv_mpc_ros.nodes.controller_node import ControllerNode
 from auv_mpc_ros.nodes.plant_simulator import speed_model_params
 import pytest
-import rclpy
 from rclpy.parameter import Parameter
 import yaml
-
-_namespaces = itertools.count()
 
 
 @pytest.mark.parametrize('name, value, reason', [
@@ -38,20 +34,13 @@ _namespaces = itertools.count()
     ('envelope.abort_pitch', 0.3, 'limits.pitch_max'),      # inside the MPC's pitch limit
     ('limits.input_max', -0.15, 'failsafe.command'),        # would exclude the failsafe
 ])
-def test_set_parameters_refuses_bad_fault_settings(name, value, reason):
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    node = ControllerNode('depth', namespace=f'/test_fault_{os.getpid()}_{next(_namespaces)}',
-                          context=context)
-    try:
-        before = node.get_parameter(name).value
-        result = node.set_parameters([Parameter(name, value=value)])[0]
-        assert not result.successful and result.reason
-        assert reason in result.reason
-        assert node.get_parameter(name).value == before and node.params[name] == before
-    finally:
-        node.destroy_node()
-        rclpy.shutdown(context=context)
+def test_set_parameters_refuses_bad_fault_settings(ros, name, value, reason):
+    node = ros.add(ControllerNode('depth', namespace=ros.ns, context=ros.context))
+    before = node.get_parameter(name).value
+    result = node.set_parameters([Parameter(name, value=value)])[0]
+    assert not result.successful and result.reason
+    assert reason in result.reason
+    assert node.get_parameter(name).value == before and node.params[name] == before
 
 
 @pytest.mark.parametrize('section, parameters, named', [

@@ -31,21 +31,10 @@ from auv_mpc_ros.nodes.param_schema import describe, load_schema, NODE_SECTIONS,
 from auv_mpc_ros.nodes.params import ParameterError
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 import pytest
-import rclpy
 from rclpy.parameter import Parameter
 import yaml
 
 _namespaces = itertools.count()
-
-
-@pytest.fixture
-def context():
-    context = rclpy.context.Context()
-    rclpy.init(context=context)
-    try:
-        yield context
-    finally:
-        rclpy.shutdown(context=context)
 
 
 def namespace() -> str:
