@@ -210,8 +210,7 @@ class ControllerNode(Node):
             self.controller.reset(command)
             result = replace(result, input=command, status=StepStatus.FALLBACK,
                              message=f'command {result.input:.6g} rate-limited to {command:.6g}')
-        self.last_result, self.flown_setpoint = result, self.setpoint
-        self._command_publisher.publish(Float64(data=command))
+        self.flown_setpoint = self.setpoint
         if result.status is StepStatus.FALLBACK:
             self.fallbacks += 1
             self.get_logger().warn(f'MPC fallback ({self.fallbacks} so far): {result.message}',
@@ -223,8 +222,7 @@ class ControllerNode(Node):
         messages = [result.message or result.status.name.lower()] + self._problems()
         if len(messages) > 1:
             level = max(level, DiagnosticStatus.WARN)
-        self._publish_diagnostics(level, '; '.join(messages), result, age)
-        return result
+        return self._command(result, level, '; '.join(messages), age)
 
     @property
     def setpoint(self) -> Optional[float]:
@@ -282,10 +280,7 @@ class ControllerNode(Node):
                 throttle_duration_sec=_WARN_PERIOD)
         command = self._guard.limit(target, self._actuator())  # at the rate limit
         result = StepResult(command, StepStatus.FALLBACK, message=f'failsafe: {reason}')
-        self.last_result = result
-        self._command_publisher.publish(Float64(data=command))
-        self._publish_diagnostics(DiagnosticStatus.ERROR, result.message, result, age)
-        return result
+        return self._command(result, DiagnosticStatus.ERROR, result.message, age)
 
     def _hold(self, age: float) -> StepResult:
         held = self._guard.last if self._guard.last is not None else self._actuator()
@@ -294,10 +289,15 @@ class ControllerNode(Node):
         message = (f'holding the last command: no valid state for {age:.2f} s (more than '
                    f'{hold_after:.2f} s)')
         self.get_logger().warn(message, throttle_duration_sec=_WARN_PERIOD)
-        result = StepResult(command, StepStatus.FALLBACK, message=message)
+        return self._command(StepResult(command, StepStatus.FALLBACK, message=message),
+                             DiagnosticStatus.WARN, message, age)
+
+    def _command(self, result: StepResult, level: bytes, message: str,
+                 age: float) -> StepResult:
+        """Publish the command of ``result`` (the last result now) and its diagnostics."""
         self.last_result = result
-        self._command_publisher.publish(Float64(data=command))
-        self._publish_diagnostics(DiagnosticStatus.WARN, message, result, age)
+        self._command_publisher.publish(Float64(data=result.input))
+        self._publish_diagnostics(level, message, result, age)
         return result
 
     def _resume(self) -> None:
