@@ -124,7 +124,7 @@ class FitSettings:
     :param warn_relative_ci: warn when a model entry's 95 % half-width exceeds this
         fraction of its value (the data did not excite what it multiplies).
     :param prior_width: with a nominal model, the width of the prior about it, as a
-        fraction of each row's typical rate (see ``identification_fit._Prior``).
+        fraction of each row's typical rate (``identification_prior.Prior``).
     """
 
     window: int = 25

@@ -20,9 +20,10 @@ minimise, by :func:`scipy.optimize.least_squares`, the simulation error over
 every window of the data, each window from its best initial state (variable
 projection: the open-loop unstable depth and steering models are never
 simulated far, and a noisy first sample does not bias them).  The initial guess
-is the equation-error fit of smoothed rates.  Parameter intervals (95 %) come
-from the Jacobian at the optimum; the fit (NRMSE) is measured the same way on a
-held-out tail of each record.
+is the equation-error fit of smoothed rates; a nominal model (the params file's)
+is one more start and the prior (:mod:`~auv_mpc_ros.core.identification_prior`).
+Parameter intervals (95 %) come from the Jacobian at the optimum; the fit (NRMSE)
+is measured the same way on a held-out tail of each record.
 """
 
 from dataclasses import dataclass
@@ -37,6 +38,7 @@ from .greybox import (fit_actuator, GUESS_SMOOTHING, initial_guess, predict,
                       reconstruct_inputs, sampled, Structure, thrust_lag)
 from .identification import (AXES, AxisFit, FitSettings, IdentificationError, Segment,
                              STRUCTURES)
+from .identification_prior import Prior, with_model
 from .models import LinearModel
 
 #: Least command spread of the held-out part, as a fraction of that of the fitted part.
@@ -163,7 +165,7 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
               for guess in (initial_guess(structure, fit_data, sample_time, tau, length)
                             for length in GUESS_SMOOTHING)]
     if nominal is not None:
-        starts.append(_with_model(structure, starts[0], nominal))
+        starts.append(with_model(structure, starts[0], nominal))
     free = starts[0]
 
     def full(vector: np.ndarray) -> np.ndarray:
@@ -174,7 +176,7 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
     if not structure.measured_input:
         lower[-1], upper[-1] = 1e-3, 20.0
     prior = None if nominal is None else \
-        _Prior.about(structure, nominal, fit_data, settings.prior_width)
+        Prior.about(structure, nominal, fit_data, settings.prior_width)
     scale = _noise_levels(fit_data[:, :structure.simulated])
     theta = None
     for _ in range(settings.passes):
@@ -244,58 +246,6 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
                    parameters=dict(zip(names, theta.tolist())), intervals=intervals, fit=fit,
                    poles=np.sort_complex(poles), zeros=np.sort_complex(zeros),
                    warnings=warnings, held_out=held)
-
-
-def _model_entries(structure: Structure) -> List[Tuple[int, int, Optional[int]]]:
-    """Return (parameter index, row, column or None for B) of the model's entries."""
-    entries = [(i, j) for i, j in structure.free_A] + [(i, None) for i in structure.free_B]
-    return [(k, i, j) for k, (i, j) in enumerate(entries)
-            if i < structure.size and (j is None or j < structure.size)]
-
-
-def _with_model(structure: Structure, start: np.ndarray, model: LinearModel) -> np.ndarray:
-    """Return ``start`` with its entries of A and B taken from ``model``."""
-    start = start.copy()
-    for k, i, j in _model_entries(structure):
-        start[k] = model.B[i, 0] if j is None else model.A[i, j]
-    return start
-
-
-@dataclass(frozen=True)
-class _Prior:
-    """
-    Gaussian prior of the model entries about a nominal model (maximum a posteriori).
-
-    Each entry's standard deviation is ``width`` times its row's typical rate in the
-    data (the nominal's sum of |entry| x spread of what it multiplies) over the spread
-    of its own column: the prior bounds each term's share of the row's rate, so a
-    nominal zero is as free as a large entry.  Where the data determine an entry far
-    better than that, the prior hardly moves it; where they do not (a heave velocity
-    buried in its sensor noise), it keeps the nominal instead of one of the models
-    that fit the noise as well (a heave mode at -1500 1/s, and an MPC limit cycle).
-    """
-
-    indices: np.ndarray
-    mean: np.ndarray
-    std: np.ndarray
-
-    @classmethod
-    def about(cls, structure: Structure, nominal: LinearModel, data: np.ndarray,
-              width: float) -> '_Prior':
-        spread = np.maximum(data.std(axis=0), 1e-12)
-        column = {j: spread[j] for j in range(structure.size)}
-        column[None] = spread[structure.n]
-        entries = _model_entries(structure)
-        mean = np.array([nominal.B[i, 0] if j is None else nominal.A[i, j]
-                         for _, i, j in entries])
-        rate = {i: sum(abs(m) * column[j] for (_, row, j), m in zip(entries, mean)
-                       if row == i) for _, i, _ in entries}
-        std = np.array([width * max(rate[i], 1e-12) / column[j] for _, i, j in entries])
-        return cls(np.array([k for k, _, _ in entries]), mean, std)
-
-    def residuals(self, vector: np.ndarray) -> np.ndarray:
-        """Return the standardised deviations of ``vector``'s entries from the nominal."""
-        return (vector[self.indices] - self.mean) / self.std
 
 
 def _check_excitation(axis: str, structure: Structure, data: np.ndarray,
