@@ -34,7 +34,8 @@ from auv_mpc_ros.core.plant_base import PlantDivergedError
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
 from auv_mpc_ros.core.vehicle_file import load_vehicle
 from auv_mpc_ros.nodes import conversions, qos
-from auv_mpc_ros.nodes.controller_node import check_controller_params, ControllerNode, Failsafe
+from auv_mpc_ros.nodes.controller_node import ControllerNode, Failsafe
+from auv_mpc_ros.nodes.controller_params import check_controller_params
 from auv_mpc_ros.nodes.node_process import spin_until
 from auv_mpc_ros.nodes.param_schema import PLANT_NODE
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator

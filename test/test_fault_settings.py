@@ -12,13 +12,16 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Bad fault settings: refused by set_parameters, or one line and exit 1 from a params file."""
+"""Bad fault settings: refused by set_parameters or check_change, or exit 1 from a params file."""
 
 import os
 import subprocess
 import sys
 
+from auv_mpc_ros.core.config import load_params
+from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes.controller_node import ControllerNode
+from auv_mpc_ros.nodes.controller_params import check_change
 from auv_mpc_ros.nodes.plant_simulator import speed_model_params
 import pytest
 from rclpy.parameter import Parameter
@@ -76,3 +79,18 @@ def test_the_plant_process_takes_its_speed_model_from_the_params_file(tmp_path):
     assert process.returncode == 1
     lines = process.stderr.strip().splitlines()
     assert len(lines) == 1 and 'broken.yaml' in lines[0], process.stderr
+
+
+def test_a_change_keeps_the_set_point_and_the_vehicle_in_force_inside_without_ros():
+    params = load_params()['depth_controller']
+    state = VehicleState(u=1.5, down=60.0)
+    check_change('depth', params, 50.0, state)
+    check_change('depth', params, None, None)  # nothing in force yet
+    shallow = dict(params, **{'setpoint.max': 40.0})
+    with pytest.raises(ValueError, match='the set point in force, 50.0, lies outside'):
+        check_change('depth', shallow, 50.0, state)
+    # 60 m deep is beyond 50 m + envelope.depth_margin (5 m).
+    with pytest.raises(ValueError, match='the vehicle would be outside the new envelope'):
+        check_change('depth', dict(params, **{'setpoint.max': 50.0}), 45.0, state)
+    with pytest.raises(ValueError, match='failsafe.command'):
+        check_change('depth', dict(params, **{'failsafe.command': 5.0}), None, None)

@@ -42,16 +42,16 @@ import functools
 import math
 import sys
 import time
-from typing import Dict, Mapping, Optional, Tuple
+from typing import Dict, Optional, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, AxisController, build_axis_controller, node_name
 from auv_mpc_ros.core.control_law import StepResult, StepStatus
-from auv_mpc_ros.core.envelope import ENVELOPE_CHECKS, ENVELOPES
+from auv_mpc_ros.core.envelope import ENVELOPES
 from auv_mpc_ros.core.scenarios import SETPOINT_STATE_FIELDS
-from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityBounds, \
-    SlewGuard, StampRules
+from auv_mpc_ros.core.state_integrity import Freshness, freshness, SlewGuard
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.controller_params import check_change, check_controller_params
 from auv_mpc_ros.nodes.conversions import NANOSECONDS
 from auv_mpc_ros.nodes.diagnostics import diagnostic_array
 from auv_mpc_ros.nodes.input_graph import InputGraph
@@ -80,29 +80,6 @@ class Failsafe(enum.Enum):
     STALE = 'stale state'
     ENVELOPE = 'outside the envelope'
     PUBLISHERS = 'more than one state publisher'
-
-
-def check_controller_params(axis: str, params: Mapping) -> AxisController:
-    """
-    Build the controller of ``axis`` and check the node's own cross-field rules.
-
-    ``failsafe.command`` within the input limits; ``failsafe.hold_periods`` <=
-    ``failsafe.stale_periods``; valid ``plausibility.*`` and ``state_integrity.*``;
-    for depth, an envelope outside the MPC's pitch limit with a hysteresis that
-    lets control resume.  Returns the controller; ValueError naming the parameter.
-    """
-    controller = build_axis_controller(axis, params)
-    command, low, high = (params['failsafe.command'], params['limits.input_min'],
-                          params['limits.input_max'])
-    if not low <= command <= high:
-        raise ValueError(f"parameter 'failsafe.command' ({command}) must lie within "
-                         f'[limits.input_min, limits.input_max] = [{low}, {high}]')
-    freshness(0.0, params['control_period'], params['failsafe.hold_periods'],
-              params['failsafe.stale_periods'])
-    PlausibilityBounds.from_params(params)
-    StampRules.from_params(params)
-    ENVELOPE_CHECKS.get(axis, lambda params: None)(params)
-    return controller
 
 
 class ControllerNode(Node):
@@ -166,7 +143,8 @@ class ControllerNode(Node):
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
                           on_clock_change=False), post_callback=self._on_time_jump)
-        watch_parameters(self, self.params, self._check_change, self._rebuild)
+        watch_parameters(self, self.params, lambda params: check_change(
+            axis, params, self.setpoint, self.state), self._rebuild)
         self.add_on_set_parameters_callback(self._refuse_clock_change)
         self.get_logger().info(
             f'{axis} MPC every {self.control_period} s, '
@@ -393,18 +371,6 @@ class ControllerNode(Node):
                 and (self.setpoint is not None or self._hold_output())):
             self._stepped_stamp = stamp
             self._guarded_step()
-
-    def _check_change(self, params: Mapping) -> None:
-        check_controller_params(self.axis, params)
-        low, high = params.get('setpoint.min', -math.inf), params.get('setpoint.max', math.inf)
-        if self.setpoint is not None and not low <= self.setpoint <= high:
-            raise ValueError(f'the set point in force, {self.setpoint}, lies outside the new '
-                             f'[setpoint.min, setpoint.max] = [{low}, {high}]: publish a set '
-                             'point inside it first')
-        if self._envelope is not None and self.state is not None:
-            reason = self._envelope(params, self.state, False)
-            if reason:
-                raise ValueError(f'the vehicle would be outside the new envelope ({reason})')
 
     def _refuse_clock_change(self, parameters) -> SetParametersResult:
         for parameter in parameters:
