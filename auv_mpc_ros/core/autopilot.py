@@ -23,7 +23,6 @@ objects drive the headless simulator and the ROS nodes.
 """
 
 from dataclasses import dataclass
-from functools import lru_cache
 import math
 from typing import Any, Callable, Dict, Mapping, Optional, Tuple
 
@@ -31,23 +30,18 @@ import numpy as np
 
 # The axes' command and set-point fields are part of this module's interface (re-exported).
 from .axis_controller import AxisController, COMMAND_FIELDS, SETPOINT_FIELDS  # noqa: F401
+from .axis_models import flown_fin_model, flown_speed_model
 from .classical import classical_law
 from .continuous import continuous_from_params
 from .control_law import InputLimits, StateLimit, StepResult
 from .controller import Controller, MpcSettings
 from .current import CurrentObserver
 from .estimator import DisturbanceKalmanFilter
-from .models import (
-    depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag,
-    zoh)
+from .models import LinearModel, NOMINAL_SPEED, with_actuator_lag, zoh
 from .plants import follow_vehicle_limits, plant_vehicle
-from .remus100 import linearise, Remus100Plant
 from .vehicle import Commands, Setpoints, VehicleState
-from .vehicle_file import load_vehicle
 
 AXES = ('speed', 'steering', 'depth')
-#: Speed model: the vehicle's (set by :func:`match_plant`) or as identified (kept as given).
-SPEED_MODEL_SOURCES = ('vehicle', 'identified')
 
 
 def node_name(axis: str) -> str:
@@ -57,58 +51,6 @@ def node_name(axis: str) -> str:
 
 #: The fin model each plant is flown with: its own linearisation at 1.54 m/s.
 PLANT_MODEL_SOURCES = {'linear': 'paper', 'remus100': 'remus100'}
-
-
-@lru_cache(maxsize=None)
-def _remus100_models(speed: float, vehicle: str) -> Dict[str, LinearModel]:
-    return linearise(Remus100Plant(parameters=load_vehicle(vehicle).parameters), speed)
-
-
-def _speed_model(params: Mapping, speed: float) -> LinearModel:
-    """
-    Surge model at ``speed``: with ``model.drag_coefficient`` C > 0 (drag C u|u|), R = 2 C u.
-
-    The drag tangent at the flown speed: a fixed tangent (``model.damping``, at
-    1.54 m/s) makes the model 1.5x too damped at 1 m/s on a draggy hull, which
-    costs overshoot on a speed step.
-    """
-    source = params.get('model.source', 'vehicle')
-    if source not in SPEED_MODEL_SOURCES:
-        raise ValueError(f'speed_controller: model.source must be one of {SPEED_MODEL_SOURCES}, '
-                         f'got {source!r}')
-    drag = params.get('model.drag_coefficient', 0.0)
-    damping = 2.0 * drag * speed if drag > 0.0 else params['model.damping']
-    # Position is unobservable from u (zero gain): the controller uses the [u] part.
-    return speed_model(params['model.mass'], damping,
-                       params['model.thrust_deduction']).select(['u'])
-
-
-def _identified_model(params: Mapping, axis: str, speed: float) -> LinearModel:
-    # Imported here: identification needs scipy.optimize and scipy.signal (~0.5 s of
-    # start-up), which only a controller flying an identified model uses.
-    from .identified_models import identified_model
-    return identified_model(params.get('model.identified_file', ''), axis, speed)
-
-
-def _fin_model(axis: str) -> Callable[[Mapping, float], LinearModel]:
-    """
-    Steering or depth model from ``model.source``: the paper's matrices or remus100's.
-
-    The remus100 model is the linearisation of the vehicle file ``model.vehicle``
-    (default remus100) at the given surge speed; the paper gives only the one at 1.54 m/s.
-    """
-    paper = {'steering': steering_model, 'depth': depth_model}[axis]
-    sources = {'paper': lambda params, speed: paper(),
-               'remus100': lambda params, speed: _remus100_models(
-                   speed, params.get('model.vehicle', 'remus100'))[axis],
-               'identified': lambda params, speed: _identified_model(params, axis, speed)}
-
-    def build(params: Mapping, speed: float) -> LinearModel:
-        source = params['model.source']
-        if source not in sources:
-            raise ValueError(f'model.source must be one of {sorted(sources)}, got {source!r}')
-        return sources[source](params, speed)
-    return build
 
 
 def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, Dict[str, Any]]:
@@ -195,10 +137,10 @@ def _fin_schedulable(params: Mapping) -> bool:
 
 
 AXIS_SPECS = {
-    'speed': AxisSpec(_speed_model, lambda params: (), False,
+    'speed': AxisSpec(flown_speed_model, lambda params: (), False,
                       lambda params: params.get('model.drag_coefficient', 0.0) > 0.0),
-    'steering': AxisSpec(_fin_model('steering'), lambda params: (), True, _fin_schedulable),
-    'depth': AxisSpec(_fin_model('depth'), _depth_limits, False, _fin_schedulable),
+    'steering': AxisSpec(flown_fin_model('steering'), lambda params: (), True, _fin_schedulable),
+    'depth': AxisSpec(flown_fin_model('depth'), _depth_limits, False, _fin_schedulable),
 }
 
 
