@@ -20,30 +20,20 @@ rules are tested: the exact models are the flown variant's own linearisation, an
 dive held at the pitch limit is not counted worse than one that stays below it.
 """
 
-import importlib.util
 import math
-from pathlib import Path
 
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.identified_models import identified_model
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.remus100 import linearise
+from bench_modules import load_bench
 import numpy as np
-
-BENCH = Path(__file__).resolve().parents[1] / 'bench' / 'bench_identify.py'
-
-
-def load_bench():
-    spec = importlib.util.spec_from_file_location('bench_identify', BENCH)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_the_exact_models_are_the_linearisation_of_the_scaled_plant(tmp_path):
     # match_plant gives a vehicle the linearisation of its vehicle file, without the
     # hydrodynamic_scale: the exact row needs the plant's own.
-    bench = load_bench()
+    bench = load_bench('bench_identify')
     params = bench.variant_params(load_params(), 'scale 1.5')
     flown = bench.linearised_params(params, params['plant_simulator'], (1.0, 1.54),
                                     tmp_path / 'exact.yaml')
@@ -63,7 +53,7 @@ def test_a_dive_held_at_the_pitch_limit_is_no_worse_than_one_below_it(tmp_path):
     # scale 0.6: remus100's models overrate the stern plane, so the shipped MPC dives below
     # the pitch limit and settles later; the exact models hold the limit.  The comparison
     # counted that against them (max |pitch| compared smaller-is-better).
-    bench = load_bench()
+    bench = load_bench('bench_identify')
     params = bench.variant_params(load_params(), 'scale 0.6')
     shipped = bench.shipped_params(params, tmp_path)
     exact = bench.linearised_params(params, params['plant_simulator'], (1.54,),
@@ -78,7 +68,7 @@ def test_a_dive_held_at_the_pitch_limit_is_no_worse_than_one_below_it(tmp_path):
 
 
 def test_a_pitch_beyond_the_limit_counts_by_its_excess():
-    bench = load_bench()
+    bench = load_bench('bench_identify')
     limit = math.radians(20.0)
     within, beyond = (bench.pitch_figures(np.radians([-5.0, angle, 3.0]), limit)
                       for angle in (-19.5, -20.25))

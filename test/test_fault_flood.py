@@ -20,25 +20,16 @@ and prints the figures) for 3 s: a flooder process publishes valid and invalid
 set points at 1 kHz per topic while the three controllers run in real time here.
 """
 
-import importlib.util
 import os
-from pathlib import Path
 import signal
 import subprocess
 import sys
 
-BENCH = Path(__file__).resolve().parents[1] / 'bench' / 'bench_setpoint_flood.py'
-
-
-def load_bench():
-    spec = importlib.util.spec_from_file_location('bench_setpoint_flood', BENCH)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from bench_modules import BENCH, load_bench
 
 
 def test_a_setpoint_flood_does_not_stall_the_control_loop_or_grow_memory():
-    bench = load_bench()
+    bench = load_bench('bench_setpoint_flood')
     figures = bench.flood(3.0, 1000.0, f'/test_flood_{os.getpid()}', min_flooded=10)
     for axis, count in figures.commands.items():
         # The loop keeps commanding in the flood: ten commands each with flood traffic since
@@ -53,7 +44,7 @@ def test_a_setpoint_flood_does_not_stall_the_control_loop_or_grow_memory():
 
 
 def test_late_duplicate_and_future_state_copies_leave_the_vehicle_at_its_depth():
-    bench = load_bench()
+    bench = load_bench('bench_setpoint_flood')
     figures = bench.state_flood(4.0, f'/test_state_flood_{os.getpid()}')
     assert min(figures.copies.values()) > 0, figures  # every kind of copy went out
     for axis in figures.dropped:
@@ -83,7 +74,8 @@ def test_a_relay_process_republishing_the_state_late_is_a_failsafe_not_a_reset_s
         return lambda: probe.publish_state(state, clock.now().nanoseconds) or predicate()
 
     assert ros.spin(fly(lambda: len(commands) >= 3))
-    relay = subprocess.Popen([sys.executable, str(BENCH), '--relay', ros.ns])
+    relay = subprocess.Popen([sys.executable, str(BENCH / 'bench_setpoint_flood.py'), '--relay',
+                              ros.ns])
     try:
         assert ros.spin(fly(lambda: node.failsafe is Failsafe.PUBLISHERS
                             and node.inputs.dropped > 0), timeout=60.0)
