@@ -23,7 +23,6 @@ objects drive the headless simulator and the ROS nodes.
 """
 
 from dataclasses import dataclass
-from functools import lru_cache
 import math
 from typing import Any, Callable, Dict, Mapping, Optional, Tuple
 
@@ -31,22 +30,18 @@ import numpy as np
 
 # The axes' command and set-point fields are part of this module's interface (re-exported).
 from .axis_controller import AxisController, COMMAND_FIELDS, SETPOINT_FIELDS  # noqa: F401
+from .axis_models import flown_fin_model, flown_speed_model
 from .classical import classical_law
 from .continuous import continuous_from_params
-from .controller import Controller, InputLimits, MpcSettings, StateLimit, StepResult
+from .control_law import InputLimits, StateLimit, StepResult
+from .controller import Controller, MpcSettings
 from .current import CurrentObserver
 from .estimator import DisturbanceKalmanFilter
-from .models import (
-    depth_model, LinearModel, NOMINAL_SPEED, speed_model, steering_model, with_actuator_lag,
-    zoh)
+from .models import LinearModel, NOMINAL_SPEED, with_actuator_lag, zoh
 from .plants import follow_vehicle_limits, plant_vehicle
-from .remus100 import linearise, Remus100Plant
 from .vehicle import Commands, Setpoints, VehicleState
-from .vehicle_file import load_vehicle
 
 AXES = ('speed', 'steering', 'depth')
-#: Speed model: the vehicle's (set by :func:`match_plant`) or as identified (kept as given).
-SPEED_MODEL_SOURCES = ('vehicle', 'identified')
 
 
 def node_name(axis: str) -> str:
@@ -56,58 +51,6 @@ def node_name(axis: str) -> str:
 
 #: The fin model each plant is flown with: its own linearisation at 1.54 m/s.
 PLANT_MODEL_SOURCES = {'linear': 'paper', 'remus100': 'remus100'}
-
-
-@lru_cache(maxsize=None)
-def _remus100_models(speed: float, vehicle: str) -> Dict[str, LinearModel]:
-    return linearise(Remus100Plant(parameters=load_vehicle(vehicle).parameters), speed)
-
-
-def _speed_model(params: Mapping, speed: float) -> LinearModel:
-    """
-    Surge model at ``speed``: with ``model.drag_coefficient`` C > 0 (drag C u|u|), R = 2 C u.
-
-    The drag tangent at the flown speed: a fixed tangent (``model.damping``, at
-    1.54 m/s) makes the model 1.5x too damped at 1 m/s on a draggy hull, which
-    costs overshoot on a speed step.
-    """
-    source = params.get('model.source', 'vehicle')
-    if source not in SPEED_MODEL_SOURCES:
-        raise ValueError(f'speed_controller: model.source must be one of {SPEED_MODEL_SOURCES}, '
-                         f'got {source!r}')
-    drag = params.get('model.drag_coefficient', 0.0)
-    damping = 2.0 * drag * speed if drag > 0.0 else params['model.damping']
-    # Position is unobservable from u (zero gain): the controller uses the [u] part.
-    return speed_model(params['model.mass'], damping,
-                       params['model.thrust_deduction']).select(['u'])
-
-
-def _identified_model(params: Mapping, axis: str, speed: float) -> LinearModel:
-    # Imported here: identification needs scipy.optimize and scipy.signal (~0.5 s of
-    # start-up), which only a controller flying an identified model uses.
-    from .identified_models import identified_model
-    return identified_model(params.get('model.identified_file', ''), axis, speed)
-
-
-def _fin_model(axis: str) -> Callable[[Mapping, float], LinearModel]:
-    """
-    Steering or depth model from ``model.source``: the paper's matrices or remus100's.
-
-    The remus100 model is the linearisation of the vehicle file ``model.vehicle``
-    (default remus100) at the given surge speed; the paper gives only the one at 1.54 m/s.
-    """
-    paper = {'steering': steering_model, 'depth': depth_model}[axis]
-    sources = {'paper': lambda params, speed: paper(),
-               'remus100': lambda params, speed: _remus100_models(
-                   speed, params.get('model.vehicle', 'remus100'))[axis],
-               'identified': lambda params, speed: _identified_model(params, axis, speed)}
-
-    def build(params: Mapping, speed: float) -> LinearModel:
-        source = params['model.source']
-        if source not in sources:
-            raise ValueError(f'model.source must be one of {sorted(sources)}, got {source!r}')
-        return sources[source](params, speed)
-    return build
 
 
 def match_plant(params_by_node: Mapping[str, Mapping], plant: str) -> Dict[str, Dict[str, Any]]:
@@ -194,10 +137,10 @@ def _fin_schedulable(params: Mapping) -> bool:
 
 
 AXIS_SPECS = {
-    'speed': AxisSpec(_speed_model, lambda params: (), False,
+    'speed': AxisSpec(flown_speed_model, lambda params: (), False,
                       lambda params: params.get('model.drag_coefficient', 0.0) > 0.0),
-    'steering': AxisSpec(_fin_model('steering'), lambda params: (), True, _fin_schedulable),
-    'depth': AxisSpec(_fin_model('depth'), _depth_limits, False, _fin_schedulable),
+    'steering': AxisSpec(flown_fin_model('steering'), lambda params: (), True, _fin_schedulable),
+    'depth': AxisSpec(flown_fin_model('depth'), _depth_limits, False, _fin_schedulable),
 }
 
 
@@ -408,7 +351,14 @@ def _current_observer_from_params(axis: str, params: Mapping,
 
 
 class Autopilot:
-    """The three axis controllers stepped together at one control period."""
+    """
+    The three axis controllers stepped together at one control period.
+
+    Axes whose current observers are alike (the same gain and estimate: the shipped
+    params give each axis' the same noise levels) share the first axis' observer,
+    which takes each measured state once per step for the three of them (a ROS
+    controller node runs its own on the same states, with the same result).
+    """
 
     def __init__(self, controllers: Mapping[str, AxisController]):
         """Combine one :class:`AxisController` per axis of :data:`AXES`."""
@@ -419,6 +369,16 @@ class Autopilot:
             raise ValueError(f'all axes must share one control period, got {sorted(periods)}')
         self.controllers: Dict[str, AxisController] = dict(controllers)
         self.control_period = periods.pop()
+        observers = [self.controllers[axis].current_observer for axis in AXES]
+        shared = observers[0]
+        if shared is not None and all(other is not None and vars(other) == vars(shared)
+                                      for other in observers[1:]):
+            for controller in self.controllers.values():
+                controller.current_observer = shared
+        else:
+            shared = None
+        #: The current observer of all three axes (None: each axis has its own, or none).
+        self.current_observer: Optional[CurrentObserver] = shared
 
     @classmethod
     def from_params(cls, params_by_node: Mapping[str, Mapping]) -> 'Autopilot':
@@ -430,9 +390,11 @@ class Autopilot:
              setpoints: Setpoints) -> Tuple[Commands, Dict[str, StepResult]]:
         """Commands for the coming control period and each axis' step result."""
         controllers = self.controllers
-        results = {'speed': controllers['speed'].step(state, setpoints.speed),
-                   'steering': controllers['steering'].step(state, setpoints.heading),
-                   'depth': controllers['depth'].step(state, setpoints.depth)}
+        observer = self.current_observer
+        current = None if observer is None else observer.update(state)
+        results = {'speed': controllers['speed'].step(state, setpoints.speed, current),
+                   'steering': controllers['steering'].step(state, setpoints.heading, current),
+                   'depth': controllers['depth'].step(state, setpoints.depth, current)}
         commands = Commands(thrust=results['speed'].input, rudder=results['steering'].input,
                             stern_plane=results['depth'].input)
         return commands, results

@@ -42,23 +42,25 @@ import functools
 import math
 import sys
 import time
-from typing import Dict, Mapping, Optional, Tuple
+from typing import Dict, Optional, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, AxisController, build_axis_controller, node_name
-from auv_mpc_ros.core.controller import StepResult, StepStatus
-from auv_mpc_ros.core.envelope import ENVELOPE_CHECKS, ENVELOPES
+from auv_mpc_ros.core.control_law import StepResult, StepStatus
+from auv_mpc_ros.core.envelope import ENVELOPES
 from auv_mpc_ros.core.scenarios import SETPOINT_STATE_FIELDS
-from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityBounds, \
-    SlewGuard, StampRules
+from auv_mpc_ros.core.state_integrity import Freshness, freshness, SlewGuard
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.controller_params import check_change, check_controller_params
 from auv_mpc_ros.nodes.conversions import NANOSECONDS
+from auv_mpc_ros.nodes.diagnostics import diagnostic_array
+from auv_mpc_ros.nodes.input_graph import InputGraph
 from auv_mpc_ros.nodes.node_process import run_node
 from auv_mpc_ros.nodes.params import declare_parameters, ParameterError, watch_parameters
 from auv_mpc_ros.nodes.setpoint_input import REPORT_PERIOD, SetpointInput
 from auv_mpc_ros.nodes.state_input import StateInput
 from auv_mpc_ros.nodes.step_result import step_message
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType, JumpThreshold, TimeJump
 from rclpy.duration import Duration
@@ -67,7 +69,6 @@ from std_msgs.msg import Float64, Float64MultiArray
 
 _WARN_PERIOD = REPORT_PERIOD  # s between repeated warnings
 _GRAPH_PERIOD = 1.0  # steady s between two looks at the publishers of the input topics
-_SETPOINT_TYPE = 'std_msgs/msg/Float64'
 _LEVELS = {StepStatus.UNCONSTRAINED: DiagnosticStatus.OK,
            StepStatus.CONSTRAINED: DiagnosticStatus.OK,
            StepStatus.FALLBACK: DiagnosticStatus.WARN}
@@ -79,29 +80,6 @@ class Failsafe(enum.Enum):
     STALE = 'stale state'
     ENVELOPE = 'outside the envelope'
     PUBLISHERS = 'more than one state publisher'
-
-
-def check_controller_params(axis: str, params: Mapping) -> AxisController:
-    """
-    Build the controller of ``axis`` and check the node's own cross-field rules.
-
-    ``failsafe.command`` within the input limits; ``failsafe.hold_periods`` <=
-    ``failsafe.stale_periods``; valid ``plausibility.*`` and ``state_integrity.*``;
-    for depth, an envelope outside the MPC's pitch limit with a hysteresis that
-    lets control resume.  Returns the controller; ValueError naming the parameter.
-    """
-    controller = build_axis_controller(axis, params)
-    command, low, high = (params['failsafe.command'], params['limits.input_min'],
-                          params['limits.input_max'])
-    if not low <= command <= high:
-        raise ValueError(f"parameter 'failsafe.command' ({command}) must lie within "
-                         f'[limits.input_min, limits.input_max] = [{low}, {high}]')
-    freshness(0.0, params['control_period'], params['failsafe.hold_periods'],
-              params['failsafe.stale_periods'])
-    PlausibilityBounds.from_params(params)
-    StampRules.from_params(params)
-    ENVELOPE_CHECKS.get(axis, lambda params: None)(params)
-    return controller
 
 
 class ControllerNode(Node):
@@ -140,13 +118,14 @@ class ControllerNode(Node):
         self._output_field = SETPOINT_STATE_FIELDS[self.controller.setpoint_field]
         self._guard = SlewGuard(self.params['limits.input_min'], self.params['limits.input_max'],
                                 self.params['limits.input_rate_max'])
-        self._graph_problems: Dict[str, str] = {}
         self._stepped_stamp = -1
         #: The set point; its subscriptions come first (see :class:`SetpointInput`).
         self.setpoint_input = SetpointInput(self, axis, lambda: self.controller,
                                             self._maybe_step_lockstep)
         #: The state stream: odom + actuators, checked and in stamp order.
         self.inputs = StateInput(self, self.params, self._maybe_step_lockstep, self._restart)
+        #: The publishers of those inputs, looked at every second.
+        self.graph = InputGraph(self, self.setpoint_input.topic)
         self._command_publisher = self.create_publisher(
             Float64, qos.COMMAND_TOPICS[axis], qos.COMMAND_QOS)
         self._diagnostics_publisher = self.create_publisher(
@@ -158,13 +137,14 @@ class ControllerNode(Node):
         self._started = time.monotonic()
         self.timer = None if self.lockstep else self.create_timer(
             self.control_period, self._guarded_step)
-        self.create_timer(_GRAPH_PERIOD, self.check_graph,
+        self.create_timer(_GRAPH_PERIOD, self.graph.check,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         # Sim time going back (a restarted simulation): the held state is from the future.
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
                           on_clock_change=False), post_callback=self._on_time_jump)
-        watch_parameters(self, self.params, self._check_change, self._rebuild)
+        watch_parameters(self, self.params, lambda params: check_change(
+            axis, params, self.setpoint, self.state), self._rebuild)
         self.add_on_set_parameters_callback(self._refuse_clock_change)
         self.get_logger().info(
             f'{axis} MPC every {self.control_period} s, '
@@ -208,8 +188,7 @@ class ControllerNode(Node):
             self.controller.reset(command)
             result = replace(result, input=command, status=StepStatus.FALLBACK,
                              message=f'command {result.input:.6g} rate-limited to {command:.6g}')
-        self.last_result, self.flown_setpoint = result, self.setpoint
-        self._command_publisher.publish(Float64(data=command))
+        self.flown_setpoint = self.setpoint
         if result.status is StepStatus.FALLBACK:
             self.fallbacks += 1
             self.get_logger().warn(f'MPC fallback ({self.fallbacks} so far): {result.message}',
@@ -221,37 +200,7 @@ class ControllerNode(Node):
         messages = [result.message or result.status.name.lower()] + self._problems()
         if len(messages) > 1:
             level = max(level, DiagnosticStatus.WARN)
-        self._publish_diagnostics(level, '; '.join(messages), result, age)
-        return result
-
-    def check_graph(self) -> None:
-        """
-        Look at the publishers of the input topics (every second, on a steady timer).
-
-        More than one publisher on ``odom`` or ``actuators`` (two plants, or a
-        replay) puts the node in failsafe; a set-point publisher of the wrong
-        type (invisible otherwise) is reported WARN.
-        """
-        problems = {}
-        for topic in (qos.ODOM_TOPIC, qos.ACTUATORS_TOPIC):
-            name = self.resolve_topic_name(topic)
-            publishers = self.get_publishers_info_by_topic(name)
-            if len(publishers) > 1:
-                nodes = sorted(f'{p.node_namespace.rstrip("/")}/{p.node_name}'
-                               for p in publishers)
-                problems[topic] = f'{len(publishers)} publishers on {name}: {nodes}'
-        wrong = sorted({f'{p.node_namespace.rstrip("/")}/{p.node_name} ({p.topic_type})'
-                        for p in self.get_publishers_info_by_topic(self.setpoint_input.topic)
-                        if p.topic_type != _SETPOINT_TYPE})
-        if wrong:
-            problems['setpoint'] = (f'set-point publishers of the wrong type on '
-                                    f'{self.setpoint_input.topic} (not {_SETPOINT_TYPE}): '
-                                    f'{wrong}')
-        for key, problem in problems.items():
-            if self._graph_problems.get(key) != problem:
-                log = self.get_logger().warn if key == 'setpoint' else self.get_logger().error
-                log(problem)
-        self._graph_problems = problems
+        return self._command(result, level, '; '.join(messages), age)
 
     @property
     def setpoint(self) -> Optional[float]:
@@ -280,20 +229,16 @@ class ControllerNode(Node):
         # failing on an overloaded machine) must say so where the user looks: the log.
         waited = time.monotonic() - self._started
         if waited > self.params['failsafe.stale_periods'] * self.control_period:
-            odom, actuators = (self.resolve_topic_name(topic)
-                               for topic in (qos.ODOM_TOPIC, qos.ACTUATORS_TOPIC))
             self.get_logger().warn(
-                f'no state after {waited:.1f} s: nothing commanded; {odom} has '
-                f'{self.count_publishers(odom)} publisher(s), {actuators} '
-                f'{self.count_publishers(actuators)}', throttle_duration_sec=_WARN_PERIOD)
+                f'no state after {waited:.1f} s: nothing commanded; '
+                f'{self.graph.state_publishers()}', throttle_duration_sec=_WARN_PERIOD)
 
     def _failsafe_reason(self, grade: Freshness, age: float) -> Tuple[Optional[Failsafe], str]:
         if grade is Freshness.FAILSAFE:
             stale_after = self.params['failsafe.stale_periods'] * self.control_period
             return Failsafe.STALE, (f'no valid state for {age:.2f} s (more than '
                                     f'{stale_after:.2f} s)')
-        spoofed = [self._graph_problems[topic] for topic in (qos.ODOM_TOPIC, qos.ACTUATORS_TOPIC)
-                   if topic in self._graph_problems]
+        spoofed = self.graph.state_problems()
         if spoofed:
             return Failsafe.PUBLISHERS, '; '.join(spoofed)
         if self._envelope is not None:
@@ -313,10 +258,7 @@ class ControllerNode(Node):
                 throttle_duration_sec=_WARN_PERIOD)
         command = self._guard.limit(target, self._actuator())  # at the rate limit
         result = StepResult(command, StepStatus.FALLBACK, message=f'failsafe: {reason}')
-        self.last_result = result
-        self._command_publisher.publish(Float64(data=command))
-        self._publish_diagnostics(DiagnosticStatus.ERROR, result.message, result, age)
-        return result
+        return self._command(result, DiagnosticStatus.ERROR, result.message, age)
 
     def _hold(self, age: float) -> StepResult:
         held = self._guard.last if self._guard.last is not None else self._actuator()
@@ -325,10 +267,15 @@ class ControllerNode(Node):
         message = (f'holding the last command: no valid state for {age:.2f} s (more than '
                    f'{hold_after:.2f} s)')
         self.get_logger().warn(message, throttle_duration_sec=_WARN_PERIOD)
-        result = StepResult(command, StepStatus.FALLBACK, message=message)
+        return self._command(StepResult(command, StepStatus.FALLBACK, message=message),
+                             DiagnosticStatus.WARN, message, age)
+
+    def _command(self, result: StepResult, level: bytes, message: str,
+                 age: float) -> StepResult:
+        """Publish the command of ``result`` (the last result now) and its diagnostics."""
         self.last_result = result
-        self._command_publisher.publish(Float64(data=command))
-        self._publish_diagnostics(DiagnosticStatus.WARN, message, result, age)
+        self._command_publisher.publish(Float64(data=result.input))
+        self._publish_diagnostics(level, message, result, age)
         return result
 
     def _resume(self) -> None:
@@ -355,8 +302,8 @@ class ControllerNode(Node):
         return True
 
     def _problems(self):
-        graph = [self._graph_problems['setpoint']] if 'setpoint' in self._graph_problems else []
-        return [p for p in (self.setpoint_input.problem(), self.inputs.problem) if p] + graph
+        return [p for p in (self.setpoint_input.problem(), self.inputs.problem) if p] \
+            + self.graph.setpoint_problems()
 
     def _publish_diagnostics(self, level: bytes, message: str,
                              result: Optional[StepResult] = None, age: float = math.nan) -> None:
@@ -390,15 +337,10 @@ class ControllerNode(Node):
                            'solve_time_ms': f'{1e3 * result.solve_time:.3f}',
                            'active_constraints': str(result.active_constraints),
                            'slack': repr(result.slack)})
-        status = DiagnosticStatus(
-            level=level, name=self.get_fully_qualified_name(), message=message,
-            hardware_id=self.get_namespace().strip('/') or qos.NAMESPACE,
-            values=[KeyValue(key=key, value=value) for key, value in values.items()])
-        array = DiagnosticArray(status=[status])
         # In lockstep the stamp names the instant (the state's stamp) the status belongs to.
-        array.header.stamp = conversions.time_message(self.inputs.stamp) if self.lockstep \
+        stamp = conversions.time_message(self.inputs.stamp) if self.lockstep \
             else self.get_clock().now().to_msg()
-        self._diagnostics_publisher.publish(array)
+        self._diagnostics_publisher.publish(diagnostic_array(self, level, message, values, stamp))
 
     def _guarded_step(self) -> None:
         self._throttle_diagnostics = True  # the periodic steps; a direct step() always reports
@@ -429,18 +371,6 @@ class ControllerNode(Node):
                 and (self.setpoint is not None or self._hold_output())):
             self._stepped_stamp = stamp
             self._guarded_step()
-
-    def _check_change(self, params: Mapping) -> None:
-        check_controller_params(self.axis, params)
-        low, high = params.get('setpoint.min', -math.inf), params.get('setpoint.max', math.inf)
-        if self.setpoint is not None and not low <= self.setpoint <= high:
-            raise ValueError(f'the set point in force, {self.setpoint}, lies outside the new '
-                             f'[setpoint.min, setpoint.max] = [{low}, {high}]: publish a set '
-                             'point inside it first')
-        if self._envelope is not None and self.state is not None:
-            reason = self._envelope(params, self.state, False)
-            if reason:
-                raise ValueError(f'the vehicle would be outside the new envelope ({reason})')
 
     def _refuse_clock_change(self, parameters) -> SetParametersResult:
         for parameter in parameters:
