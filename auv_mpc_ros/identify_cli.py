@@ -180,8 +180,7 @@ def _figure(fit, axis: str) -> bytes:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if args.window < 2:
-        raise ValueError('--window must be at least 2 samples')
+    settings = FitSettings(window=args.window)  # checked before anything is flown
     if not (math.isfinite(args.duration) and args.duration > 0.0):
         raise ValueError('--duration must be a positive number of seconds')
     if not (math.isfinite(args.settle) and args.settle >= 0.0):
@@ -191,7 +190,6 @@ def _run(args: argparse.Namespace) -> int:
     params = _experiment_params(args)
     flown = match_plant(experiment_controllers(params), params['plant_simulator']['plant'])
     segments, provenance = _segments(args, params, flown)
-    settings = FitSettings(window=args.window)
     # The models of the params file's autopilot: one more start of each fit, and its prior.
     fits = identify(segments, settings,
                     lambda axis, speed: AXIS_SPECS[axis].build_model(flown[node_name(axis)],
