@@ -91,7 +91,9 @@ def test_fin_fits_recover_the_linearisation_and_predict_held_out_data(fin_fits):
 
 def test_with_sensor_noise_the_fit_stays_in_the_right_basin():
     # From the one equation-error guess of noisy rates the fits went to 206 % (steering) and
-    # 2387 % (depth) off; the 95 % intervals of 200 s of noisy data are some 25-70 %.
+    # 2387 % (depth) off; the 95 % intervals of 200 s of noisy data are some 25-70 %.  With
+    # the 0.06 rad rudder dither the steering fit settled on an equivalent realisation
+    # 16000 % off (right poles, worse cost) until each start was also fitted linear first.
     noisy = {**PARAMS['plant_simulator'], **identify_cli.shipped_noise(PARAMS)}
     params = {**PARAMS, 'plant_simulator': noisy}
     segments = run_experiment(make_plant(noisy), Autopilot.from_params(

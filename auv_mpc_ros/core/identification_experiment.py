@@ -54,7 +54,7 @@ class Excitation:
     """
 
     amplitude: Mapping[str, float] = field(default_factory=lambda: {
-        'speed': 1.5, 'steering': 0.03, 'depth': 0.03})
+        'speed': 1.5, 'steering': 0.06, 'depth': 0.03})
     hold: Mapping[str, int] = field(default_factory=lambda: {
         'speed': 15, 'steering': 5, 'depth': 5})
     setpoint_amplitude: Mapping[str, float] = field(default_factory=lambda: {

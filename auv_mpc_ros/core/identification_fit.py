@@ -204,9 +204,12 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
 
         with np.errstate(over='ignore', invalid='ignore'):
             if theta is None:  # a few iterations from each start tell the basins apart
+                iterations = _START_ITERATIONS * (free.size + 1)
+                starts += [_linear_first(residuals, structure, start, lower, upper, iterations)
+                           for start in starts] if structure.coupling else []
                 free = min((least_squares(residuals, start, bounds=(lower, upper),
-                                          x_scale='jac', max_nfev=_START_ITERATIONS * (
-                                              start.size + 1)) for start in starts),
+                                          x_scale='jac', max_nfev=iterations)
+                            for start in starts),
                            key=lambda r: r.cost if np.isfinite(r.cost) else math.inf).x
             result = least_squares(residuals, free, bounds=(lower, upper), x_scale='jac')
         # Out of evaluations (status 0) is not fatal: the next pass goes on from there,
@@ -246,6 +249,36 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
                    parameters=dict(zip(names, theta.tolist())), intervals=intervals, fit=fit,
                    poles=np.sort_complex(poles), zeros=np.sort_complex(zeros),
                    warnings=warnings, held_out=held)
+
+
+def _linear_first(residuals: Callable[[np.ndarray], np.ndarray], structure: Structure,
+                  start: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                  iterations: int) -> np.ndarray:
+    """
+    Return ``start`` after a few iterations with its coupling gains held at zero.
+
+    The equation-error guesses of noisy data carry wild quadratic-damping gains (the
+    smoothed noise squared); started with them, the steering fit of a sway velocity
+    buried in its noise settled on an equivalent realisation 100x off (the right poles,
+    a worse cost); from the linear model first it finds the right one.  One more start
+    each, not instead: noise-free depth data need their quadratic gains from the start.
+    """
+    first = structure.model_parameters
+    couplings = slice(first, first + len(structure.coupling) * len(structure.dynamic_rows))
+    linear = np.ones(start.size, dtype=bool)
+    linear[couplings] = False
+    start = start.copy()
+    start[couplings] = 0.0
+
+    def reduced(vector: np.ndarray) -> np.ndarray:
+        full = start.copy()
+        full[linear] = vector
+        return residuals(full)
+
+    result = least_squares(reduced, start[linear], bounds=(lower[linear], upper[linear]),
+                           x_scale='jac', max_nfev=iterations)
+    start[linear] = result.x
+    return start
 
 
 def _check_excitation(axis: str, structure: Structure, data: np.ndarray,
