@@ -163,11 +163,14 @@
                                    # variant's 1 rad and 90 deg turns within 1.6 deg, 30 let
                                    # scale 0.8 overshoot 2.05 deg)
       hold:                      # the heading-hold design, as depth's
-        input_rate_weight: 100.0   # R_L while holding (0.0: one design throughout)
+        input_rate_weight: 1000.0  # R_L while holding (0.0: one design throughout)
         band: 0.02                 # rad (1.1 deg)
-        command_time_constant: 1.0  # s: holding within the band, the MPC drives a command
+        command_time_constant: 0.3  # s: holding within the band, the MPC drives a command
                                  # filter with this lag, modelled as its actuator (0.0:
-                                 # none; see docs/control.md)
+                                 # none).  With R_L, chosen for the loop's damping on the
+                                 # scale 0.8 and 1.2 vehicles (core/loop_analysis.py; 1.0 s
+                                 # and R_L 100 ran off under noise at scale 0.86, unstable
+                                 # at 0.8 and 2.2 m/s; see docs/control.md)
     continuous:
       laguerre_pole: 1.0
       prediction_time: 10.0

@@ -61,8 +61,10 @@ class CommandFilter:
             raise ValueError(f'command filter needs a positive time constant, got '
                              f'{time_constant}')
         self.time_constant = time_constant
-        self._decay = math.exp(-sample_time / time_constant)
-        self._mean_weight = time_constant / sample_time * (1.0 - self._decay)
+        # Over one period: f(k+1) = decay f(k) + (1 - decay) v, and the mean of f over
+        # it is v + (f(k) - v) mean_weight.
+        self.decay = math.exp(-sample_time / time_constant)
+        self.mean_weight = time_constant / sample_time * (1.0 - self.decay)
         self.state: Optional[float] = None  # f at this instant (input unit)
         self.published: Optional[float] = None  # the command held over the last period
 
@@ -73,8 +75,8 @@ class CommandFilter:
     def step(self, filter_input: float) -> float:
         """Advance one period with ``filter_input`` v; return the command to publish."""
         f = self.state
-        self.published = filter_input + (f - filter_input) * self._mean_weight
-        self.state = self._decay * f + (1.0 - self._decay) * filter_input
+        self.published = filter_input + (f - filter_input) * self.mean_weight
+        self.state = self.decay * f + (1.0 - self.decay) * filter_input
         return self.published
 
 
@@ -159,6 +161,7 @@ class AxisController:
             self._filter = CommandFilter(time_constant, controller.settings.sample_time)
             self._filtered_designs = (filtered_controller,
                                       [filtered_schedule[speed] for speed in speeds])
+            self._filtered_schedule = dict(sorted(filtered_schedule.items()))
         self.holding = False
         self._inside = 0  # control periods the output error has been within the band
         self._regime = 0
@@ -260,6 +263,13 @@ class AxisController:
         r = self.controller.step(estimate, setpoint, applied_input=command_filter.state)
         return StepResult(command_filter.step(r.input), r.status, r.active_constraints,
                           r.solve_time, r.slack, r.message, r.unreachable)
+
+    @property
+    def filtered_hold(self) -> Optional[Tuple[CommandFilter, Mapping[float, Controller]]]:
+        """Return the command filter and the filtered hold design by speed (None: none)."""
+        if self._filter is None:
+            return None
+        return self._filter, self._filtered_schedule
 
     def _all_designs(self):
         """Yield (unscheduled, scheduled) of every design the axis has."""

@@ -133,6 +133,16 @@ class DisturbanceKalmanFilter:
             estimate[i] = water
         return estimate
 
+    @property
+    def update_matrix(self) -> np.ndarray:
+        """
+        Return [(I - L C) A | (I - L C) B | L]: x+ = this @ [x; u; y] (a copy).
+
+        x is the filter's state (the model's, then the disturbance's and the
+        current's), u the input applied over the last period, y the measurement.
+        """
+        return self._update.copy()
+
     def reset(self) -> None:
         """Forget the estimate; the next measurement is taken as it is."""
         self._estimate = None
