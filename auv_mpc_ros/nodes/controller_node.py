@@ -42,16 +42,16 @@ import functools
 import math
 import sys
 import time
-from typing import Dict, Mapping, Optional, Tuple
+from typing import Dict, Optional, Tuple
 
 from auv_mpc_ros.core.autopilot import AXES, AxisController, build_axis_controller, node_name
 from auv_mpc_ros.core.control_law import StepResult, StepStatus
-from auv_mpc_ros.core.envelope import ENVELOPE_CHECKS, ENVELOPES
+from auv_mpc_ros.core.envelope import ENVELOPES
 from auv_mpc_ros.core.scenarios import SETPOINT_STATE_FIELDS
-from auv_mpc_ros.core.state_integrity import Freshness, freshness, PlausibilityBounds, \
-    SlewGuard, StampRules
+from auv_mpc_ros.core.state_integrity import Freshness, freshness, SlewGuard
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes.controller_params import check_change, check_controller_params
 from auv_mpc_ros.nodes.conversions import NANOSECONDS
 from auv_mpc_ros.nodes.diagnostics import diagnostic_array
 from auv_mpc_ros.nodes.input_graph import InputGraph
@@ -80,29 +80,6 @@ class Failsafe(enum.Enum):
     STALE = 'stale state'
     ENVELOPE = 'outside the envelope'
     PUBLISHERS = 'more than one state publisher'
-
-
-def check_controller_params(axis: str, params: Mapping) -> AxisController:
-    """
-    Build the controller of ``axis`` and check the node's own cross-field rules.
-
-    ``failsafe.command`` within the input limits; ``failsafe.hold_periods`` <=
-    ``failsafe.stale_periods``; valid ``plausibility.*`` and ``state_integrity.*``;
-    for depth, an envelope outside the MPC's pitch limit with a hysteresis that
-    lets control resume.  Returns the controller; ValueError naming the parameter.
-    """
-    controller = build_axis_controller(axis, params)
-    command, low, high = (params['failsafe.command'], params['limits.input_min'],
-                          params['limits.input_max'])
-    if not low <= command <= high:
-        raise ValueError(f"parameter 'failsafe.command' ({command}) must lie within "
-                         f'[limits.input_min, limits.input_max] = [{low}, {high}]')
-    freshness(0.0, params['control_period'], params['failsafe.hold_periods'],
-              params['failsafe.stale_periods'])
-    PlausibilityBounds.from_params(params)
-    StampRules.from_params(params)
-    ENVELOPE_CHECKS.get(axis, lambda params: None)(params)
-    return controller
 
 
 class ControllerNode(Node):
@@ -166,7 +143,8 @@ class ControllerNode(Node):
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
                           on_clock_change=False), post_callback=self._on_time_jump)
-        watch_parameters(self, self.params, self._check_change, self._rebuild)
+        watch_parameters(self, self.params, lambda params: check_change(
+            axis, params, self.setpoint, self.state), self._rebuild)
         self.add_on_set_parameters_callback(self._refuse_clock_change)
         self.get_logger().info(
             f'{axis} MPC every {self.control_period} s, '
@@ -210,8 +188,7 @@ class ControllerNode(Node):
             self.controller.reset(command)
             result = replace(result, input=command, status=StepStatus.FALLBACK,
                              message=f'command {result.input:.6g} rate-limited to {command:.6g}')
-        self.last_result, self.flown_setpoint = result, self.setpoint
-        self._command_publisher.publish(Float64(data=command))
+        self.flown_setpoint = self.setpoint
         if result.status is StepStatus.FALLBACK:
             self.fallbacks += 1
             self.get_logger().warn(f'MPC fallback ({self.fallbacks} so far): {result.message}',
@@ -223,8 +200,7 @@ class ControllerNode(Node):
         messages = [result.message or result.status.name.lower()] + self._problems()
         if len(messages) > 1:
             level = max(level, DiagnosticStatus.WARN)
-        self._publish_diagnostics(level, '; '.join(messages), result, age)
-        return result
+        return self._command(result, level, '; '.join(messages), age)
 
     @property
     def setpoint(self) -> Optional[float]:
@@ -282,10 +258,7 @@ class ControllerNode(Node):
                 throttle_duration_sec=_WARN_PERIOD)
         command = self._guard.limit(target, self._actuator())  # at the rate limit
         result = StepResult(command, StepStatus.FALLBACK, message=f'failsafe: {reason}')
-        self.last_result = result
-        self._command_publisher.publish(Float64(data=command))
-        self._publish_diagnostics(DiagnosticStatus.ERROR, result.message, result, age)
-        return result
+        return self._command(result, DiagnosticStatus.ERROR, result.message, age)
 
     def _hold(self, age: float) -> StepResult:
         held = self._guard.last if self._guard.last is not None else self._actuator()
@@ -294,10 +267,15 @@ class ControllerNode(Node):
         message = (f'holding the last command: no valid state for {age:.2f} s (more than '
                    f'{hold_after:.2f} s)')
         self.get_logger().warn(message, throttle_duration_sec=_WARN_PERIOD)
-        result = StepResult(command, StepStatus.FALLBACK, message=message)
+        return self._command(StepResult(command, StepStatus.FALLBACK, message=message),
+                             DiagnosticStatus.WARN, message, age)
+
+    def _command(self, result: StepResult, level: bytes, message: str,
+                 age: float) -> StepResult:
+        """Publish the command of ``result`` (the last result now) and its diagnostics."""
         self.last_result = result
-        self._command_publisher.publish(Float64(data=command))
-        self._publish_diagnostics(DiagnosticStatus.WARN, message, result, age)
+        self._command_publisher.publish(Float64(data=result.input))
+        self._publish_diagnostics(level, message, result, age)
         return result
 
     def _resume(self) -> None:
@@ -393,18 +371,6 @@ class ControllerNode(Node):
                 and (self.setpoint is not None or self._hold_output())):
             self._stepped_stamp = stamp
             self._guarded_step()
-
-    def _check_change(self, params: Mapping) -> None:
-        check_controller_params(self.axis, params)
-        low, high = params.get('setpoint.min', -math.inf), params.get('setpoint.max', math.inf)
-        if self.setpoint is not None and not low <= self.setpoint <= high:
-            raise ValueError(f'the set point in force, {self.setpoint}, lies outside the new '
-                             f'[setpoint.min, setpoint.max] = [{low}, {high}]: publish a set '
-                             'point inside it first')
-        if self._envelope is not None and self.state is not None:
-            reason = self._envelope(params, self.state, False)
-            if reason:
-                raise ValueError(f'the vehicle would be outside the new envelope ({reason})')
 
     def _refuse_clock_change(self, parameters) -> SetParametersResult:
         for parameter in parameters:
