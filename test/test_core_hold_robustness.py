@@ -20,10 +20,7 @@ from auv_mpc_ros.campaign.runs import fly, make_context
 from auv_mpc_ros.campaign.spec import load_spec
 from auv_mpc_ros.core.autopilot import build_axis_controller, match_plant, node_name
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.linearisation import linearise
-from auv_mpc_ros.core.loop_analysis import closed_loop_matrix, least_damping
-from auv_mpc_ros.core.models import with_actuator_lag
-from auv_mpc_ros.core.plants import make_plant
+from auv_mpc_ros.core.loop_analysis import closed_loop_matrix, least_damping, scaled_vehicle
 import numpy as np
 import pytest
 
@@ -37,10 +34,8 @@ LEAST_DAMPING = 0.15
 
 
 def _vehicle(scale: float, speed: float):
-    """Linearise remus100 (servo included) with every hydrodynamic coefficient x ``scale``."""
-    plant = make_plant(dict(PARAMS['plant_simulator'], hydrodynamic_scale=scale))
-    return with_actuator_lag(linearise(plant, speed)['steering'],
-                             STEERING['model.actuator_time_constant'])
+    return scaled_vehicle(PARAMS['plant_simulator'], 'steering', scale, speed,
+                          STEERING['model.actuator_time_constant'])
 
 
 @pytest.fixture(scope='module')

@@ -26,14 +26,31 @@ on that vehicle and how damped (no constraint active, no noise, no current).
 """
 
 import cmath
-from typing import Optional
+from typing import Mapping, Optional
 
 import numpy as np
 
 from .axis_controller import CommandFilter
 from .controller import Controller
 from .estimator import DisturbanceKalmanFilter
-from .models import LinearModel, zoh
+from .linearisation import linearise
+from .models import LinearModel, with_actuator_lag, zoh
+from .plants import make_plant
+
+
+def scaled_vehicle(plant_params: Mapping, axis: str, scale: float, speed: float,
+                   actuator_time_constant: float) -> LinearModel:
+    """
+    Linearise the remus100 plant with every hydrodynamic coefficient x ``scale``.
+
+    :param plant_params: the plant simulator's params (``plant`` remus100 or a
+        vehicle file); its ``hydrodynamic_scale`` is replaced by ``scale``.
+    :param axis: steering or depth.
+    :param speed: surge speed of the operating point (m/s).
+    :param actuator_time_constant: the fin servo's lag (s), appended as the last state.
+    """
+    plant = make_plant(dict(plant_params, hydrodynamic_scale=scale))
+    return with_actuator_lag(linearise(plant, speed)[axis], actuator_time_constant)
 
 
 def closed_loop_matrix(vehicle: LinearModel, controller: Controller,
