@@ -17,8 +17,8 @@
 import math
 
 from auv_mpc_ros.core.autopilot import AXES, build_axis_controller, node_name
-from auv_mpc_ros.core.classical import (
-    ClassicalSettings, DepthCascade, HeadingPid, nomoto, second_order_pid, SpeedPi)
+from auv_mpc_ros.core.classical import DepthCascade, HeadingPid, SpeedPi
+from auv_mpc_ros.core.classical_tuning import ClassicalSettings, nomoto, second_order_pid
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.control_law import InputLimits, StepStatus
 from auv_mpc_ros.core.metrics import params_limits, trajectory_metrics
