@@ -350,7 +350,7 @@ def state_flood(duration: float, namespace: str) -> StateFloodFigures:
             dropped={axis: c.inputs.dropped for axis, c in controllers.items()},
             rejected={axis: c.inputs.rejected for axis, c in controllers.items()},
             restarts={axis: c.inputs.restarts for axis, c in controllers.items()},
-            failsafe_entries={axis: c.failsafe_entries for axis, c in controllers.items()})
+            failsafe_entries={axis: c.failsafe.entries for axis, c in controllers.items()})
     finally:
         plant._odom_publisher, plant._actuator_publisher = (c.publisher for c in copiers)
         launcher.close(executor, nodes)

@@ -57,8 +57,9 @@ def test_late_duplicate_and_future_state_copies_leave_the_vehicle_at_its_depth()
 
 def test_a_relay_process_republishing_the_state_late_is_a_failsafe_not_a_reset_storm(ros):
     # The attack over DDS: another process republishes the odometry 30 ms late.
+    from auv_mpc_ros.core.failsafe import Failsafe
     from auv_mpc_ros.core.vehicle import VehicleState
-    from auv_mpc_ros.nodes.controller_node import ControllerNode, Failsafe
+    from auv_mpc_ros.nodes.controller_node import ControllerNode
     from std_msgs.msg import Float64
     from topic_probe import TopicProbe
     probe = TopicProbe(ros)
@@ -77,13 +78,13 @@ def test_a_relay_process_republishing_the_state_late_is_a_failsafe_not_a_reset_s
     relay = subprocess.Popen([sys.executable, str(BENCH / 'bench_setpoint_flood.py'), '--relay',
                               ros.ns])
     try:
-        assert ros.spin(fly(lambda: node.failsafe is Failsafe.PUBLISHERS
+        assert ros.spin(fly(lambda: node.failsafe.active is Failsafe.PUBLISHERS
                             and node.inputs.dropped > 0), timeout=60.0)
         assert ros.spin(fly(lambda: commands[-1] == node.params['failsafe.command']))
     finally:
         relay.send_signal(signal.SIGINT)
         relay.wait(timeout=30)
-    assert ros.spin(fly(lambda: node.failsafe is None), timeout=30.0)  # the relay has gone
+    assert ros.spin(fly(lambda: node.failsafe.active is None), timeout=30.0)  # the relay has gone
     assert node.inputs.restarts == 0
     rate = node.params['limits.input_rate_max']
     assert max(abs(b - a) for a, b in zip(commands, commands[1:])) <= rate + 1e-12

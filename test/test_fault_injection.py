@@ -30,11 +30,12 @@ from auv_mpc_ros import launcher
 from auv_mpc_ros.core import qp
 from auv_mpc_ros.core.config import default_params_file
 from auv_mpc_ros.core.control_law import StepStatus
+from auv_mpc_ros.core.failsafe import Failsafe
 from auv_mpc_ros.core.plant_base import PlantDivergedError
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
 from auv_mpc_ros.core.vehicle_file import load_vehicle
 from auv_mpc_ros.nodes import conversions, qos
-from auv_mpc_ros.nodes.controller_node import ControllerNode, Failsafe
+from auv_mpc_ros.nodes.controller_node import ControllerNode
 from auv_mpc_ros.nodes.controller_params import check_controller_params
 from auv_mpc_ros.nodes.node_process import spin_until
 from auv_mpc_ros.nodes.param_schema import PLANT_NODE
@@ -156,7 +157,7 @@ def test_stale_state_holds_then_moves_to_the_failsafe_then_resumes_bumplessly(ro
     assert moves[-1] == failsafe and moves[1] != failsafe  # 0.2 -> -0.1 takes 3 moves
     assert 'no valid state for 2.20 s' in probe.statuses[-1].message or any(
         'no valid state for 2.20 s' in s.message for s in probe.statuses)
-    assert node.failsafe is Failsafe.STALE and node.failsafe_entries == 1
+    assert node.failsafe.active is Failsafe.STALE and node.failsafe.entries == 1
     assert probe.logged(node, Log.ERROR, 'failsafe (stale state)')
     # Invalid states do not count as state: the failsafe holds.
     bad = conversions.state_to_odometry(state, conversions.time_message(13 * NS))
@@ -172,7 +173,7 @@ def test_stale_state_holds_then_moves_to_the_failsafe_then_resumes_bumplessly(ro
     back = VehicleState(u=1.4, down=5.5, pitch=0.05, stern_plane=-0.08)
     probe.feed(node, back, 14 * NS)
     result, command, status = probe.step(node, 'depth')
-    assert node.failsafe is None and values(status)['mode'] == 'control'
+    assert node.failsafe.active is None and values(status)['mode'] == 'control'
     assert status.level == DiagnosticStatus.OK
     assert abs(command - failsafe) <= rate + 1e-12
     assert command == reference_command(node, back, failsafe)
@@ -190,9 +191,9 @@ def test_the_5_hz_timer_flies_into_the_failsafe_when_the_states_stop(ros):
     while clock.now().nanoseconds < deadline:
         probe.publish_state(state, clock.now().nanoseconds)
         ros.spin(lambda: False, timeout=0.05)
-    assert node.failsafe is None and len(probe.commands['depth']) >= 5
+    assert node.failsafe.active is None and len(probe.commands['depth']) >= 5
     count = len(probe.commands['depth'])
-    assert ros.spin(lambda: node.failsafe is Failsafe.STALE, timeout=10.0)
+    assert ros.spin(lambda: node.failsafe.active is Failsafe.STALE, timeout=10.0)
     failsafe = node.params['failsafe.command']
     assert ros.spin(lambda: probe.commands['depth'][-1].data == failsafe, timeout=10.0)
     assert len(probe.commands['depth']) > count
@@ -267,7 +268,7 @@ def test_solver_failure_falls_back_counts_and_warns(ros, monkeypatch):
         assert 'QP solver failed' in status.message
         assert values(status)['fallbacks'] == str(k)
         previous = command
-    assert node.fallbacks == 3 and node.failsafe is None
+    assert node.fallbacks == 3 and node.failsafe.active is None
     assert probe.logged(node, Log.WARN, 'MPC fallback (1 so far): QP solver failed')
 
 
@@ -300,9 +301,9 @@ def test_envelope_protection_latches_with_hysteresis(ros, field, outside, hyster
     assert 'failsafe' in entry.message and ('pitch' if field == 'pitch' else 'depth') in \
         entry.message
     assert probe.logged(node, Log.ERROR, 'failsafe (outside the envelope)')
-    assert resumed.level != DiagnosticStatus.ERROR and node.failsafe is None
+    assert resumed.level != DiagnosticStatus.ERROR and node.failsafe.active is None
     assert abs(third - failsafe) <= node.params['limits.input_rate_max'] + 1e-12
-    assert node.failsafe_entries == 1
+    assert node.failsafe.entries == 1
 
 
 def test_time_going_back_resets_the_controller_and_the_timer_goes_on(ros):
@@ -328,7 +329,7 @@ def test_time_going_back_resets_the_controller_and_the_timer_goes_on(ros):
     first = probe.commands['speed'][count].data
     # Bumpless from the restarted actuator (1 N), not from the old run's ~8 N.
     assert abs(first - 1.0) <= node.params['limits.input_rate_max'] + 1e-12
-    assert node.failsafe is None
+    assert node.failsafe.active is None
 
 
 def test_restarted_controller_reacquires_the_latched_setpoint_bumplessly():

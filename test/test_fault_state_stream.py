@@ -24,9 +24,10 @@ with ``use_sim_time`` are stepped by the test one control instant at a time.
 import math
 
 from auv_mpc_ros.core.control_law import StepStatus
+from auv_mpc_ros.core.failsafe import Failsafe
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
-from auv_mpc_ros.nodes.controller_node import ControllerNode, Failsafe
+from auv_mpc_ros.nodes.controller_node import ControllerNode
 from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
 from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Odometry
@@ -59,7 +60,7 @@ def test_late_duplicates_are_dropped_and_never_reset_the_controller(ros):
             assert ros.spin(lambda: node.inputs.dropped >= 2 * k)
         result, command, status = probe.step(node, 'depth')
         assert node.inputs.stamp == t and node.state.down == state.down  # never the copy
-        assert result.status is not StepStatus.FALLBACK and node.failsafe is None
+        assert result.status is not StepStatus.FALLBACK and node.failsafe.active is None
         commands.append(command)
         previous = state
     assert node.inputs.restarts == 0 and node.inputs.dropped == 22
@@ -77,11 +78,11 @@ def test_one_future_stamped_pair_does_not_cancel_the_stale_state_failsafe(ros):
     probe.step(node, 'depth')
     probe.set_clock(node, 13 * NS)  # the plant died 3 s ago
     assert probe.step(node, 'depth')[2].level == DiagnosticStatus.ERROR
-    assert node.failsafe is Failsafe.STALE
+    assert node.failsafe.active is Failsafe.STALE
     probe.publish_state(VehicleState(u=1.54, down=10.0), 13 * NS + 3600 * NS)  # now + 1 h
     assert ros.spin(lambda: node.inputs.rejected == 2)
     result, command, status = probe.step(node, 'depth')
-    assert node.failsafe is Failsafe.STALE and status.level == DiagnosticStatus.ERROR
+    assert node.failsafe.active is Failsafe.STALE and status.level == DiagnosticStatus.ERROR
     assert values(status)['state_age_s'] == '3.000'
     assert 'ahead of the clock' in status.message or probe.logged(
         node, Log.WARN, 'ahead of the clock')
@@ -131,14 +132,15 @@ def test_a_second_state_publisher_is_an_error_and_a_failsafe(ros):
     node.graph.check()
     probe.feed(node, VehicleState(u=1.54, down=10.0), 2 * NS)
     result, command, status = probe.step(node, 'depth')
-    assert node.failsafe is Failsafe.PUBLISHERS and status.level == DiagnosticStatus.ERROR
+    assert node.failsafe.active is Failsafe.PUBLISHERS and status.level == DiagnosticStatus.ERROR
     assert '2 publishers on' in status.message and 'second_plant' in status.message
     assert probe.logged(node, Log.ERROR, 'failsafe (more than one state publisher)')
     intruder.destroy_publisher(publisher)
     assert ros.spin(lambda: node.count_publishers(node.resolve_topic_name('odom')) == 1)
     node.graph.check()
     probe.feed(node, VehicleState(u=1.54, down=10.0), 3 * NS)
-    assert probe.step(node, 'depth')[2].level == DiagnosticStatus.OK and node.failsafe is None
+    assert probe.step(node, 'depth')[2].level == DiagnosticStatus.OK
+    assert node.failsafe.active is None
 
 
 def test_every_command_keeps_the_rate_limit_whatever_the_state_does(ros):
@@ -156,7 +158,7 @@ def test_every_command_keeps_the_rate_limit_whatever_the_state_does(ros):
         if k == 12:
             node.controller.reset()  # as after a restart: bumpless from the actuator
         commands.append(probe.step(node, 'depth')[1])
-    assert node.failsafe_entries >= 2  # the envelope failsafe was entered and left
+    assert node.failsafe.entries >= 2  # the envelope failsafe was entered and left
     steps = [abs(b - a) for a, b in zip(commands, commands[1:])]
     assert max(steps) <= rate + 1e-12, steps
 
@@ -330,5 +332,5 @@ def test_state_age_counts_from_the_arrival_too(ros):
     assert ros.spin(lambda: node.inputs.stamp == 10 * NS + 150 * MS)
     probe.set_clock(node, 12 * NS + 100 * MS)
     result, command, status = probe.step(node, 'depth')
-    assert node.failsafe is Failsafe.STALE and status.level == DiagnosticStatus.ERROR
+    assert node.failsafe.active is Failsafe.STALE and status.level == DiagnosticStatus.ERROR
     assert values(status)['state_age_s'] == '2.100'

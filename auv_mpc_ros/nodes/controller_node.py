@@ -32,21 +32,21 @@ valid state for more than ``failsafe.hold_periods`` control periods the node
 holds its last command (WARN), beyond ``failsafe.stale_periods``, with more than
 one state publisher, and for the depth axis outside its envelope
 (``envelope.*``), it moves to its ``failsafe.command`` and reports ERROR, then
-resumes control bumplessly.  Every command published keeps the input rate
-limit.  A step never raises out of a callback.
+resumes control bumplessly (the decisions: :mod:`~auv_mpc_ros.core.failsafe`).
+Every command published keeps the input rate limit.  A step never raises out
+of a callback.
 """
 
 from dataclasses import replace
-import enum
 import functools
 import math
 import sys
 import time
-from typing import Dict, Optional, Tuple
+from typing import Dict, Optional
 
 from auv_mpc_ros.core.autopilot import AXES, AxisController, build_axis_controller, node_name
 from auv_mpc_ros.core.control_law import StepResult, StepStatus
-from auv_mpc_ros.core.envelope import ENVELOPES
+from auv_mpc_ros.core.failsafe import Failsafe, failsafe_command, FailsafeMode, hold_command
 from auv_mpc_ros.core.scenarios import SETPOINT_STATE_FIELDS
 from auv_mpc_ros.core.state_integrity import Freshness, freshness, SlewGuard
 from auv_mpc_ros.core.vehicle import VehicleState
@@ -72,14 +72,6 @@ _GRAPH_PERIOD = 1.0  # steady s between two looks at the publishers of the input
 _LEVELS = {StepStatus.UNCONSTRAINED: DiagnosticStatus.OK,
            StepStatus.CONSTRAINED: DiagnosticStatus.OK,
            StepStatus.FALLBACK: DiagnosticStatus.WARN}
-
-
-class Failsafe(enum.Enum):
-    """Why a controller node commands its failsafe instead of the MPC input."""
-
-    STALE = 'stale state'
-    ENVELOPE = 'outside the envelope'
-    PUBLISHERS = 'more than one state publisher'
 
 
 class ControllerNode(Node):
@@ -108,13 +100,11 @@ class ControllerNode(Node):
         self.last_result: Optional[StepResult] = None
         #: The set point of the last MPC step (``setpoint`` may have changed since).
         self.flown_setpoint: Optional[float] = None
-        #: Counts since the start: solver fallbacks, entries into the failsafe (the set
-        #: point's and the state's are those of :attr:`setpoint_input` and :attr:`inputs`).
+        #: Solver fallbacks since the start (the set point's and the state's counts are
+        #: those of :attr:`setpoint_input` and :attr:`inputs`).
         self.fallbacks = 0
-        self.failsafe_entries = 0
-        #: Why the node commands its failsafe now (None: under MPC control).
-        self.failsafe: Optional[Failsafe] = None
-        self._envelope = ENVELOPES.get(axis)
+        #: The failsafe in force (``active``) and its ``entries`` since the start.
+        self.failsafe = FailsafeMode(axis)
         self._output_field = SETPOINT_STATE_FIELDS[self.controller.setpoint_field]
         self._guard = SlewGuard(self.params['limits.input_min'], self.params['limits.input_max'],
                                 self.params['limits.input_rate_max'])
@@ -169,10 +159,11 @@ class ControllerNode(Node):
         age = self._state_age()
         grade = freshness(age, self.control_period, self.params['failsafe.hold_periods'],
                           self.params['failsafe.stale_periods'])
-        failsafe, reason = self._failsafe_reason(grade, age)
+        failsafe, reason = self.failsafe.reason(self.params, grade, age, self.state,
+                                                self.graph.state_problems())
         if failsafe is not None:
             return self._command_failsafe(failsafe, reason, age)
-        if self.failsafe is not None:
+        if self.failsafe.active is not None:
             self._resume()
         if grade is Freshness.HOLD:
             return self._hold(age)
@@ -233,42 +224,19 @@ class ControllerNode(Node):
                 f'no state after {waited:.1f} s: nothing commanded; '
                 f'{self.graph.state_publishers()}', throttle_duration_sec=_WARN_PERIOD)
 
-    def _failsafe_reason(self, grade: Freshness, age: float) -> Tuple[Optional[Failsafe], str]:
-        if grade is Freshness.FAILSAFE:
-            stale_after = self.params['failsafe.stale_periods'] * self.control_period
-            return Failsafe.STALE, (f'no valid state for {age:.2f} s (more than '
-                                    f'{stale_after:.2f} s)')
-        spoofed = self.graph.state_problems()
-        if spoofed:
-            return Failsafe.PUBLISHERS, '; '.join(spoofed)
-        if self._envelope is not None:
-            reason = self._envelope(self.params, self.state, self.failsafe is not None)
-            if reason:
-                return Failsafe.ENVELOPE, reason
-        return None, ''
-
     def _command_failsafe(self, failsafe: Failsafe, reason: str, age: float) -> StepResult:
-        target = self.params['failsafe.command']
-        if failsafe is not self.failsafe:
-            self.failsafe_entries += self.failsafe is None
-            self.failsafe = failsafe
+        if self.failsafe.enter(failsafe):
             self.get_logger().error(
                 f'failsafe ({failsafe.value}): {reason}; commanding '
-                f'{self.controller.command_field} = {target}',
+                f'{self.controller.command_field} = {self.params["failsafe.command"]}',
                 throttle_duration_sec=_WARN_PERIOD)
-        command = self._guard.limit(target, self._actuator())  # at the rate limit
-        result = StepResult(command, StepStatus.FALLBACK, message=f'failsafe: {reason}')
+        result = failsafe_command(self.params, self._guard, self._actuator(), reason)
         return self._command(result, DiagnosticStatus.ERROR, result.message, age)
 
     def _hold(self, age: float) -> StepResult:
-        held = self._guard.last if self._guard.last is not None else self._actuator()
-        command = self._guard.limit(held, self._actuator())
-        hold_after = self.params['failsafe.hold_periods'] * self.control_period
-        message = (f'holding the last command: no valid state for {age:.2f} s (more than '
-                   f'{hold_after:.2f} s)')
-        self.get_logger().warn(message, throttle_duration_sec=_WARN_PERIOD)
-        return self._command(StepResult(command, StepStatus.FALLBACK, message=message),
-                             DiagnosticStatus.WARN, message, age)
+        result = hold_command(self.params, self._guard, self._actuator(), age)
+        self.get_logger().warn(result.message, throttle_duration_sec=_WARN_PERIOD)
+        return self._command(result, DiagnosticStatus.WARN, result.message, age)
 
     def _command(self, result: StepResult, level: bytes, message: str,
                  age: float) -> StepResult:
@@ -281,9 +249,8 @@ class ControllerNode(Node):
     def _resume(self) -> None:
         # Integrators (the controller memory) start over, bumpless from the last command.
         self.controller.reset(self._guard.last)
-        self.get_logger().info(f'back from the failsafe ({self.failsafe.value}): '
+        self.get_logger().info(f'back from the failsafe ({self.failsafe.leave().value}): '
                                'MPC control resumed')
-        self.failsafe = None
 
     def _hold_output(self) -> bool:
         """
@@ -329,8 +296,8 @@ class ControllerNode(Node):
             'dropped_states': str(self.inputs.dropped),
             'restarts': str(self.inputs.restarts),
             'fallbacks': str(self.fallbacks),
-            'mode': 'control' if self.failsafe is None else 'failsafe',
-            'failsafe_entries': str(self.failsafe_entries),
+            'mode': 'control' if self.failsafe.active is None else 'failsafe',
+            'failsafe_entries': str(self.failsafe.entries),
         }
         if result is not None:
             values.update({'command': repr(result.input), 'status': result.status.name,
