@@ -26,18 +26,17 @@ from dataclasses import dataclass
 import math
 from typing import Any, Callable, Dict, Mapping, Optional, Tuple
 
-import numpy as np
-
 # The axes' command and set-point fields are part of this module's interface (re-exported).
 from .axis_controller import AxisController, COMMAND_FIELDS, SETPOINT_FIELDS  # noqa: F401
+from .axis_estimation import current_observer_from_params, estimator_from_params
 from .axis_models import flown_fin_model, flown_speed_model
 from .classical import classical_law
+from .config import require_params
 from .continuous import continuous_from_params
 from .control_law import InputLimits, StateLimit, StepResult
 from .controller import Controller, MpcSettings
 from .current import CurrentObserver
-from .estimator import DisturbanceKalmanFilter
-from .models import LinearModel, NOMINAL_SPEED, with_actuator_lag, zoh
+from .models import LinearModel, NOMINAL_SPEED, with_actuator_lag
 from .plants import follow_vehicle_limits, plant_vehicle
 from .vehicle import Commands, Setpoints, VehicleState
 
@@ -148,12 +147,6 @@ AXIS_SPECS = {
 INCREMENT_WEIGHT = 'mpc.increment_weight.'
 
 
-def _require(params: Mapping, names) -> None:
-    missing = [name for name in names if name not in params]
-    if missing:
-        raise ValueError(f'missing parameter(s): {", ".join(missing)}')
-
-
 def controller_from_params(axis: str, params: Mapping,
                            speed: float = NOMINAL_SPEED) -> Controller:
     """
@@ -172,7 +165,7 @@ def controller_from_params(axis: str, params: Mapping,
         'output_weight': 'mpc.output_weight', 'input_rate_weight': 'mpc.input_rate_weight'}
     limit_names = {'lower': 'limits.input_min', 'upper': 'limits.input_max',
                    'rate': 'limits.input_rate_max'}
-    _require(params, list(settings_names.values()) + list(limit_names.values()))
+    require_params(params, list(settings_names.values()) + list(limit_names.values()))
     optional = {'error_max': params.get('mpc.error_max', 0.0) or math.inf,  # 0.0: none
                 'increment_weights': tuple(
                     (name[len(INCREMENT_WEIGHT):], weight) for name, weight in sorted(
@@ -245,8 +238,8 @@ def build_axis_controller(axis: str, params: Mapping) -> AxisController:
                          f'[0.3, 3.0] m/s, got {speeds}')
     schedule = {float(s): controller_from_params(axis, params, float(s)) for s in speeds}
     return AxisController(axis, controller, setpoint_range, schedule,
-                          _estimator_from_params(axis, params, controller),
-                          _current_observer_from_params(axis, params, controller),
+                          estimator_from_params(axis, node_name(axis), params, controller),
+                          current_observer_from_params(axis, node_name(axis), params),
                           *_hold_designs(axis, params, speeds))
 
 
@@ -266,7 +259,7 @@ def _hold_designs(axis: str, params: Mapping, speeds) -> Tuple[Optional[
     weight = params.get(HOLD_WEIGHT, 0.0)
     if not weight or params.get('controller.kind', 'mpc') != 'mpc':
         return None, None
-    _require(params, [HOLD_BAND])
+    require_params(params, [HOLD_BAND])
     band = params[HOLD_BAND]
     if not (isinstance(band, (int, float)) and band > 0.0 and weight > 0.0):
         raise ValueError(f'{node_name(axis)}: {HOLD_WEIGHT} and {HOLD_BAND} must be positive, '
@@ -290,64 +283,6 @@ def _hold_designs(axis: str, params: Mapping, speeds) -> Tuple[Optional[
 HOLD_WEIGHT, HOLD_BAND = 'mpc.hold.input_rate_weight', 'mpc.hold.band'
 #: Param of the filtered hold design: its command filter's time constant (s; 0.0: none).
 HOLD_FILTER = 'mpc.hold.command_time_constant'
-
-
-#: Per axis: the velocity state measured over ground, and the states its current moves.
-CURRENT_STATES = {'steering': ('v', ()), 'depth': ('w', ('z',))}
-
-
-def _estimator_from_params(axis: str, params: Mapping,
-                           controller: Controller) -> Optional[DisturbanceKalmanFilter]:
-    """Build the state filter of ``estimator.*`` (None unless ``estimator.enabled``)."""
-    if not params.get('estimator.enabled', False):
-        return None
-    model = controller.model
-    names = [f'estimator.measurement_std.{state}' for state in model.state_names]
-    _require(params, names + ['estimator.process_std', 'estimator.disturbance_std'])
-    wrapped = controller.output_index if controller.wrap_output else None
-    current_std = params.get('estimator.current_std', 0.0)
-    current = {}
-    if axis in CURRENT_STATES and current_std > 0.0:
-        velocity, integrators = CURRENT_STATES[axis]
-        current = {'current_state': model.state_index(velocity), 'current_std': current_std,
-                   'current_integrators': tuple(model.state_index(s) for s in integrators)}
-    if axis == 'speed' and params.get('model.actuator_time_constant', 0.0) > 0.0:
-        # d is a force (the drag error of the speed model's tangent away from its
-        # speed) acting where the thrust acts, not a bias of the measured thrust.
-        effect = np.array(model.A[:, -1])
-        effect[-1] = 0.0
-        current['disturbance_input'] = zoh(model.A, effect,
-                                           controller.settings.sample_time)[1][:, 0]
-    try:
-        return DisturbanceKalmanFilter(
-            model.discretise(controller.settings.sample_time),
-            [params[name] for name in names], params['estimator.process_std'],
-            params['estimator.disturbance_std'], wrapped_state=wrapped, **current)
-    except (ValueError, TypeError) as error:
-        raise ValueError(f'{node_name(axis)} estimator.* parameters: {error}') from None
-
-
-#: The velocity sensor (the DVL) of each axis, whose noise the current observer assumes.
-_VELOCITY_STATES = {'speed': 'u', 'steering': 'v', 'depth': 'w'}
-
-
-def _current_observer_from_params(axis: str, params: Mapping,
-                                  controller: Controller) -> Optional[CurrentObserver]:
-    """
-    Build the current observer (None unless ``estimator.enabled`` with ``estimator.current_std``).
-
-    Its sway measurement is assumed as noisy as the axis' own velocity sensor
-    (``estimator.measurement_std.u``, ``.v`` or ``.w``: the same Doppler log).
-    """
-    current_std = params.get('estimator.current_std', 0.0)
-    if not (params.get('estimator.enabled', False) and current_std > 0.0):
-        return None
-    name = f'estimator.measurement_std.{_VELOCITY_STATES[axis]}'
-    _require(params, [name])
-    try:
-        return CurrentObserver(current_std, params[name])
-    except (ValueError, TypeError) as error:
-        raise ValueError(f'{node_name(axis)} estimator.* parameters: {error}') from None
 
 
 class Autopilot:

@@ -277,6 +277,13 @@ def read_number(value: Any, what: str, finite: bool = True) -> float:
     return float(value)
 
 
+def require_params(params: Mapping, names: Iterable[str]) -> None:
+    """Raise ValueError naming every one of ``names`` missing from ``params``."""
+    missing = [name for name in names if name not in params]
+    if missing:
+        raise ValueError(f'missing parameter(s): {", ".join(missing)}')
+
+
 def check_keys(data: Any, allowed: set, what: str) -> None:
     """Raise ValueError naming ``what`` unless ``data`` is a map whose keys are all ``allowed``."""
     if not isinstance(data, Mapping):
