@@ -188,16 +188,17 @@ def test_the_plant_applies_the_vehicle_failsafe_when_a_controller_goes_silent(ro
 
     start = plant.time
     assert ros.spin(lambda: command(sent) or plant.time > start + 0.5)
-    assert not plant.stale_axes and plant.applied_commands().stern_plane == 0.06
+    assert not plant.command_watch.stale_axes and plant.applied_commands().stern_plane == 0.06
     # The depth controller dies; the others keep commanding.
-    assert ros.spin(lambda: command(['speed', 'steering']) or plant.stale_axes == ['depth'])
+    assert ros.spin(lambda: command(['speed', 'steering'])
+                    or plant.command_watch.stale_axes == ['depth'])
     applied = plant.applied_commands()
     assert (applied.thrust, applied.rudder, applied.stern_plane) == (0.0, 0.0, -0.1)
     name = plant.get_fully_qualified_name()
     assert ros.spin(lambda: any(s.name == name and s.level == DiagnosticStatus.ERROR
                                 and 'cmd/stern_plane' in s.message for s in probe.statuses))
     assert probe.logged(plant, Log.ERROR, "no command on ['cmd/stern_plane'] for more than")
-    assert ros.spin(lambda: command(sent) or not plant.stale_axes)
+    assert ros.spin(lambda: command(sent) or not plant.command_watch.stale_axes)
     assert probe.logged(plant, Log.INFO, 'vehicle failsafe over')
     assert plant.applied_commands().stern_plane == 0.06
 

@@ -43,11 +43,12 @@ import functools
 import math
 import sys
 import time
-from typing import Callable, Dict, List, Mapping, Optional, Tuple
+from typing import Callable, List, Mapping, Optional
 
 from auv_mpc_ros.core.autopilot import AXES, COMMAND_FIELDS, node_name
+from auv_mpc_ros.core.command_watch import command_ranges, CommandWatch
 from auv_mpc_ros.core.config import load_params
-from auv_mpc_ros.core.plants import actuator_limits, initial_state, make_plant
+from auv_mpc_ros.core.plants import initial_state, make_plant
 from auv_mpc_ros.core.vehicle import Commands
 from auv_mpc_ros.nodes import conversions, qos
 from auv_mpc_ros.nodes.diagnostics import diagnostic_array
@@ -95,14 +96,6 @@ def check_plant_params(params: Mapping, speed_params: Optional[Mapping] = None):
     return plant
 
 
-def command_ranges(params: Mapping) -> Dict[str, Tuple[float, float]]:
-    """Return the actuator range of each axis (N or rad): the vehicle file's actuator limits."""
-    limits = actuator_limits(params)
-    return {'speed': (limits.thrust_min, limits.thrust_max),
-            'steering': (-limits.fin_max, limits.fin_max),
-            'depth': (-limits.fin_max, limits.fin_max)}
-
-
 class PlantSimulator(Node):
     """
     Simulated vehicle: subscribes to cmd/*, publishes odom and actuators (and /clock).
@@ -141,12 +134,8 @@ class PlantSimulator(Node):
         self._reported = (0, 0)
         #: Actuator range of each axis (N or rad): commands outside it are saturated.
         self.command_ranges = command_ranges(self.params)
-        #: Plant time (s) of the last finite command of each axis (None: none yet).
-        self.command_times: Dict[str, Optional[float]] = dict.fromkeys(AXES)
-        #: Axes whose commands are stale: the vehicle failsafe is on while not empty.
-        self.stale_axes: List[str] = []
-        self.vehicle_failsafe = Commands(**{
-            field: self.params[f'vehicle_failsafe.{field}'] for field in COMMAND_FIELDS.values()})
+        #: The commands' ages and the vehicle failsafe they may call for.
+        self.command_watch = CommandWatch(self.params)
         self.instant = 0
         #: True and measured state of the current lockstep instant.
         self.instant_state = self.instant_measured = None
@@ -205,13 +194,14 @@ class PlantSimulator(Node):
                                      'out-of-range commands saturated')) if new > old]
         self._reported = counts
         level, message = (DiagnosticStatus.ERROR, self._stop_reason) if self.stopped else \
-            (DiagnosticStatus.ERROR, self._failsafe_reason()) if self.stale_axes else \
+            (DiagnosticStatus.ERROR, self._failsafe_reason()) if self.command_watch.stale_axes \
+            else \
             (DiagnosticStatus.WARN, '; '.join(news)) if news else (DiagnosticStatus.OK, 'running')
         values = {'plant': self.params['plant'], 'time_s': f'{self.plant.time:.3f}',
                   'stopped': str(self.stopped), 'rejected_commands': str(counts[0]),
                   'saturated_commands': str(counts[1]),
-                  'vehicle_failsafe': str(bool(self.stale_axes)),
-                  'stale_commands': ','.join(self.stale_axes),
+                  'vehicle_failsafe': str(bool(self.command_watch.stale_axes)),
+                  'stale_commands': ','.join(self.command_watch.stale_axes),
                   'waiting_for': ','.join(sorted(self._waiting))}
         self._diagnostics_publisher.publish(diagnostic_array(
             self, level, message, values, self.get_clock().now().to_msg()))
@@ -237,26 +227,22 @@ class PlantSimulator(Node):
         The failsafe while any actuator that has been commanded has had no finite
         command for more than ``command_stale_periods`` control periods of plant time.
         """
-        stale_after = self.params['command_stale_periods'] * self.control_period
-        now = self.plant.time
-        stale = [axis for axis, t in self.command_times.items()
-                 if t is not None and now - t > stale_after]
-        if stale != self.stale_axes:
-            was = self.stale_axes
-            self.stale_axes = stale
-            if stale:
+        watch = self.command_watch
+        was = watch.stale_axes
+        if watch.update(self.plant.time):
+            if watch.stale_axes:
                 self.get_logger().error(self._failsafe_reason())
             elif was:
                 self.get_logger().info('every actuator commanded again: vehicle failsafe over')
             self.publish_diagnostics()
-        return self.vehicle_failsafe if stale else self.commands
+        return watch.applied(self.commands)
 
     def _failsafe_reason(self) -> str:
-        stale_after = self.params['command_stale_periods'] * self.control_period
-        topics = [qos.COMMAND_TOPICS[axis] for axis in self.stale_axes]
-        failsafe = ', '.join(f'{field} {getattr(self.vehicle_failsafe, field)}'
+        watch = self.command_watch
+        topics = [qos.COMMAND_TOPICS[axis] for axis in watch.stale_axes]
+        failsafe = ', '.join(f'{field} {getattr(watch.failsafe, field)}'
                              for field in COMMAND_FIELDS.values())
-        return (f'no command on {topics} for more than {stale_after:.2f} s at t = '
+        return (f'no command on {topics} for more than {watch.stale_after:.2f} s at t = '
                 f'{self.plant.time:.3f} s: vehicle failsafe ({failsafe})')
 
     def step(self) -> None:
@@ -369,7 +355,7 @@ class PlantSimulator(Node):
                     'saturated by the actuator', throttle_duration_sec=_WARN_PERIOD)
             # The actuator model saturates it (the same plant as the headless simulator).
             self.commands = replace(self.commands, **{COMMAND_FIELDS[axis]: value})
-            self.command_times[axis] = self.plant.time
+            self.command_watch.commanded(axis, self.plant.time)
         if axis in self._waiting:
             self._waiting.discard(axis)
             if not self._waiting:
