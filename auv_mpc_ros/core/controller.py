@@ -25,8 +25,9 @@ horizon solves the QP
          lower - eps <= x_m,s(k+m) <= upper + eps,  eps >= 0,
 
 with DAQP (a dual active-set solver), whitened by Omega = U^T U and warm-started
-with the previous active set.  State limits are soft so the QP is never
-infeasible; if the solver still fails, the saturated unconstrained law is used.
+with the previous active set (:mod:`~auv_mpc_ros.core.mpc_qp` builds and solves
+it).  State limits are soft so the QP is never infeasible; if the solver still
+fails, the saturated unconstrained law is used.
 """
 
 from dataclasses import dataclass
@@ -40,7 +41,7 @@ from .control_law import InputLimits, StateLimit, StepResult, StepStatus
 from .design import design_discrete, discrete_prediction, MpcDesign
 from .frames import wrap_angle
 from .models import IMPLAUSIBLE, LinearModel
-from .qp import INFINITY, solve_qp
+from .mpc_qp import MpcQp
 
 # scipy.linalg (~0.1 s to import) is imported where used: a run started from the autopilot
 # cache (core/autopilot_cache.py) designs nothing and never needs it.
@@ -136,7 +137,10 @@ class Controller:
         self.wrap_output = wrap_output
         self.design: MpcDesign = self._design()
         self.output_index = int(np.flatnonzero(model.C[0])[0])
-        self._build_constraints()
+        #: The constrained QP over the horizon (solved only when the optimum violates it).
+        self.qp = MpcQp(model, self.design, limits, self.state_limits,
+                        self._sampled_prediction())
+        self._context = np.zeros(self.qp.context_size)
         self.reset()
 
     def _design(self) -> MpcDesign:
@@ -163,82 +167,6 @@ class Controller:
         return (prediction.rates, np.cumsum(prediction.state_free[:, :n_m, :], axis=0),
                 np.cumsum(prediction.state_forced[:, :n_m, :], axis=0))
 
-    def _build_constraints(self) -> None:
-        """Precompute G eta <= h0 + Hx [x; x_m; u_prev] for all constraints."""
-        design, n_m = self.design, self.model.n_states
-        n, terms = design.A.shape[0], design.terms
-        rates, free, forced = self._sampled_prediction()
-        self._first_move = rates[0]
-        Np = rates.shape[0]
-        context = n + n_m + 1  # the right-hand side depends on [x; x_m; u_prev]
-        rate_rows = np.vstack([rates, -rates])
-        rate_rhs = np.full(2 * Np, self.limits.rate)
-        cumulative = np.cumsum(rates, axis=0)
-        input_rows = np.vstack([cumulative, -cumulative])
-        input_rhs = np.concatenate([np.full(Np, self.limits.upper),
-                                    np.full(Np, -self.limits.lower)])
-        input_context = np.zeros((2 * Np, context))
-        input_context[:Np, -1] = -1.0
-        input_context[Np:, -1] = 1.0
-        rows, rhs, contexts, slack_of_row = [rate_rows, input_rows], [rate_rhs, input_rhs], \
-            [np.zeros((2 * Np, context)), input_context], [np.full(4 * Np, -1)]
-        for slack, limit in enumerate(self.state_limits):
-            s = self.model.state_index(limit.state)
-            for sign, bound in ((1.0, limit.upper), (-1.0, -limit.lower)):
-                if not math.isfinite(bound):
-                    continue
-                samples = free.shape[0]
-                if limit.first_sample > samples:
-                    raise ValueError(f'state limit on {limit.state!r} starts at sample '
-                                     f'{limit.first_sample}, beyond the prediction horizon')
-                window = slice(limit.first_sample - 1, samples)
-                count = samples - limit.first_sample + 1
-                row_context = np.zeros((count, context))
-                row_context[:, :n] = -sign * free[window, s, :]
-                row_context[:, n + s] = -sign
-                rows.append(sign * forced[window, s, :])
-                rhs.append(np.full(count, bound))
-                contexts.append(row_context)
-                slack_of_row.append(np.full(count, slack))
-        self._G = np.vstack(rows)
-        self._h0 = np.concatenate(rhs)
-        self._H = np.vstack(contexts)
-        # Margin of the unconstrained optimum eta = -E x, in one product with the context:
-        # h - G eta = h0 + (H + G [E 0 0]) [x; x_m; u_prev] (negative where violated).
-        eta_context = np.zeros((terms, context))
-        eta_context[:, :n] = design.eta_gain
-        # One product gives the unconstrained move -K_mpc x (row 0) and every margin.
-        self._step_matrix = np.vstack([-(self._first_move @ eta_context)[None, :],
-                                       self._H + self._G @ eta_context])
-        self._context = np.zeros(context)
-        slack_of_row = np.concatenate(slack_of_row)
-        # Whitened QP in z = [eps; xi] with xi = U eta (so the Hessian is the identity).
-        # The slacks keep their own scale (rows -eps, cost rho eps^2 + rho eps): rescaling
-        # them to unit cost (rows -s / sqrt(rho)) makes DAQP's infeasibility test trip
-        # on the 1e-4 coefficients, even with its proximal iteration.
-        n_slack = len(self.state_limits)
-        U = self.design.omega_factor
-        from scipy.linalg import solve_triangular
-        G_xi = solve_triangular(U, self._G.T, trans='T').T
-        slack_block = np.zeros((self._G.shape[0], n_slack))
-        for slack in range(n_slack):
-            slack_block[slack_of_row == slack, slack] = -1.0
-        self._qp_A = np.ascontiguousarray(np.hstack([slack_block, G_xi]))
-        penalties = np.array([limit.penalty for limit in self.state_limits])
-        self._qp_H = np.diag(np.concatenate([penalties, np.ones(terms)]))
-        self._qp_f_slack = penalties
-        self._qp_linear = U @ self.design.eta_gain
-        self._qp_blower = np.concatenate([np.zeros(n_slack),
-                                          np.full(self._G.shape[0], -INFINITY)])
-        self._n_slack = n_slack
-        # Fallback QP with the hard rows only (input magnitude and rate): always feasible.
-        hard = slack_of_row == -1
-        self._hard_H = np.eye(terms)
-        self._hard_A = np.ascontiguousarray(G_xi[hard])
-        self._hard_rows = hard
-        self._hard_blower = np.full(int(hard.sum()), -INFINITY)
-        self._omega_factor_inverse = solve_triangular(U, np.eye(terms))
-
     def reset(self, previous_input: Optional[float] = None) -> None:
         """
         Forget the controller memory.
@@ -250,7 +178,7 @@ class Controller:
         """
         self._previous_state = None
         self._previous_input = previous_input
-        self._sense = np.zeros(self._qp_blower.size, dtype=np.int32)
+        self.qp.forget_active_set()
         self._saturated_errors = []
 
     def take_memory(self, other: 'Controller', previous_input: Optional[float] = None) -> None:
@@ -264,7 +192,7 @@ class Controller:
         self._previous_input = other._previous_input if previous_input is None \
             else previous_input
         self._saturated_errors = list(other._saturated_errors)
-        self._sense[:] = 0
+        self.qp.forget_active_set()
 
     @property
     def previous_input(self) -> Optional[float]:
@@ -313,28 +241,29 @@ class Controller:
         context[:n] = self.augmented_state(state, setpoint)
         context[n:-1] = state
         context[-1] = u_prev
-        moves = self._step_matrix @ context
+        qp = self.qp
+        moves = qp.step_matrix @ context
         delta_u = moves[0]
         status, active, slack, message = StepStatus.UNCONSTRAINED, 0, 0.0, ''
         margins = moves[1:]
-        margins += self._h0
+        margins += qp.h0
         if margins.min() < -_FEASIBILITY_TOLERANCE:
-            h = self._h0 + self._H @ context
-            solution = self._solve_qp(context[:n], h)
+            h = qp.h0 + qp.H @ context
+            solution = qp.solve(context[:n], h)
             if solution is not None:
                 eta, active, slack = solution
-                delta_u = self._first_move @ eta
+                delta_u = qp.first_move @ eta
                 status = StepStatus.CONSTRAINED
                 if slack > 1e-6:
                     message = f'state limit softened by {slack:.3g}'
             else:
                 status = StepStatus.FALLBACK
-                solution = self._solve_input_limited_qp(context[:n], h)
+                solution = qp.solve_input_limited(context[:n], h)
                 if solution is None:
                     message = 'QP solver failed: saturated law used'
                 else:
                     eta, active = solution
-                    delta_u = self._first_move @ eta
+                    delta_u = qp.first_move @ eta
                     message = 'QP with state limits failed: input limits only this step'
         delta_u = min(max(float(delta_u), -limits.rate), limits.rate)
         u = min(max(u_prev + delta_u, limits.lower), limits.upper)
@@ -365,29 +294,6 @@ class Controller:
             return False
         del history[0]
         return error > (1.0 - _PROGRESS) * history[0]
-
-    def _solve_qp(self, x: np.ndarray, h: np.ndarray):
-        """Solve the full QP; return (eta, active count, max slack) or None on failure."""
-        f = np.concatenate([self._qp_f_slack, self._qp_linear @ x])
-        bupper = np.concatenate([np.full(self._n_slack, INFINITY), h])
-        solution = solve_qp(self._qp_H, f, self._qp_A, bupper, self._qp_blower, self._sense)
-        if solution is None:
-            self._sense[:] = 0
-            return None
-        z, active = solution
-        self._sense = active.astype(np.int32)
-        slack = z[:self._n_slack]
-        eta = self._omega_factor_inverse @ z[self._n_slack:]
-        return eta, int(active.sum()), float(slack.max()) if slack.size else 0.0
-
-    def _solve_input_limited_qp(self, x: np.ndarray, h: np.ndarray):
-        """Solve with the input magnitude and rate rows only; (eta, active count) or None."""
-        solution = solve_qp(self._hard_H, self._qp_linear @ x, self._hard_A,
-                            h[self._hard_rows], self._hard_blower, None)
-        if solution is None:
-            return None
-        xi, active = solution
-        return self._omega_factor_inverse @ xi, int(active.sum())
 
 
 def _state_weight(model: LinearModel, settings: MpcSettings) -> Optional[np.ndarray]:
