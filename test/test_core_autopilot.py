@@ -151,3 +151,18 @@ def test_unlike_current_observers_are_not_shared():
     assert autopilot.current_observer is None
     observers = {id(c.current_observer) for c in autopilot.controllers.values()}
     assert len(observers) == len(AXES)
+
+
+@pytest.mark.parametrize('dropped, named', [
+    (('mpc.laguerre_pole', 'limits.input_max'), 'mpc.laguerre_pole, limits.input_max'),
+    (('estimator.process_std',), 'estimator.process_std'),
+    (('classical.damping',), 'classical.damping'),
+])
+def test_a_missing_parameter_is_named_with_every_other_one_missing(dropped, named):
+    params = dict(PARAMS[node_name('depth')], **{'estimator.enabled': True})
+    if dropped[0].startswith('classical.'):
+        params['controller.kind'] = 'classical'
+    for name in dropped:
+        del params[name]
+    with pytest.raises(ValueError, match=f'^missing parameter\\(s\\): {named}$'):
+        build_axis_controller('depth', params)

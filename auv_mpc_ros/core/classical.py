@@ -38,6 +38,7 @@ import numpy as np
 
 from .classical_tuning import (
     ClassicalSettings, input_column, nomoto, PidGains, pitch_limit, second_order_pid)
+from .config import require_params
 from .control_law import InputLimits, StateLimit, StepResult, StepStatus
 from .frames import wrap_angle
 from .models import LinearModel
@@ -291,9 +292,7 @@ def classical_law(axis: str, params: Mapping[str, Any], model: LinearModel,
     :param speed: surge speed (m/s) of ``model``'s operating point.
     ValueError names the offending parameter(s).
     """
-    missing = [f'classical.{name}' for name in _REQUIRED if f'classical.{name}' not in params]
-    if missing:
-        raise ValueError(f'missing parameter(s): {", ".join(missing)}')
+    require_params(params, [f'classical.{name}' for name in _REQUIRED])
     try:
         tuning = ClassicalSettings(
             sample_time=settings.sample_time,

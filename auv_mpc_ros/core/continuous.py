@@ -47,6 +47,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from .config import require_params
 from .control_law import InputLimits, StateLimit
 from .controller import Controller, MpcSettings
 from .design import design_continuous, MpcDesign
@@ -140,9 +141,7 @@ def continuous_from_params(params: Mapping[str, Any], model: LinearModel, settin
     """
     names = ('continuous.laguerre_pole', 'continuous.prediction_time',
              'continuous.input_constraint_samples')
-    missing = [name for name in names if name not in params]
-    if missing:
-        raise ValueError(f'missing parameter(s): {", ".join(missing)}')
+    require_params(params, names)
     try:
         return ContinuousController(model, settings, limits, state_limits, wrap_output,
                                     pole=params['continuous.laguerre_pole'],

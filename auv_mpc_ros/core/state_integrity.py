@@ -36,6 +36,7 @@ import enum
 import math
 from typing import Mapping, Optional, Tuple
 
+from .config import require_params
 from .vehicle import VehicleState
 
 #: Nanoseconds per second: ROS stamps and clocks count integer nanoseconds.
@@ -85,10 +86,7 @@ class PlausibilityBounds:
     def from_params(cls, params: Mapping) -> 'PlausibilityBounds':
         """Read the ``plausibility.*`` parameters; ValueError naming a missing one."""
         names = [field.name for field in fields(cls)]
-        missing = [f'plausibility.{name}' for name in names
-                   if f'plausibility.{name}' not in params]
-        if missing:
-            raise ValueError(f'missing parameter(s): {", ".join(missing)}')
+        require_params(params, [f'plausibility.{name}' for name in names])
         return cls(**{name: params[f'plausibility.{name}'] for name in names})
 
     def intervals(self) -> Mapping[str, Tuple[float, float]]:
@@ -167,10 +165,7 @@ class StampRules:
             clock (a lockstep controller: sim-time stamps, wall clock), so no future check.
         """
         names = [field.name for field in fields(cls)]
-        missing = [f'state_integrity.{name}' for name in names
-                   if f'state_integrity.{name}' not in params]
-        if missing:
-            raise ValueError(f'missing parameter(s): {", ".join(missing)}')
+        require_params(params, [f'state_integrity.{name}' for name in names])
         values = {name: params[f'state_integrity.{name}'] for name in names}
         if not stamps_on_receiver_clock:
             cls(**values)  # checked all the same
