@@ -42,7 +42,7 @@ Identification figures: recovery of remus100's own linearisation, and identified
    direction of a model error.
 
 Prints tables; asserts nothing.  Run: .venv/bin/python bench/bench_identify.py
-(about 3 minutes on a quiet machine).
+(about 6 minutes on a quiet machine).
 """
 
 import contextlib
