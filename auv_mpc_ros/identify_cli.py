@@ -37,7 +37,8 @@ from auv_mpc_ros.core.autopilot import Autopilot, AXIS_SPECS, match_plant, node_
 from auv_mpc_ros.core.config import DEFAULT_NAMESPACE, load_params
 from auv_mpc_ros.core.identification import AXES, FitSettings, IdentificationError
 from auv_mpc_ros.core.identification_experiment import (
-    Excitation, experiment_controllers, experiment_phases, run_experiment, segments_from_csv)
+    command_limits, Excitation, experiment_controllers, experiment_phases, run_experiment,
+    segments_from_csv)
 from auv_mpc_ros.core.identification_fit import identify
 from auv_mpc_ros.core.identified_models import (
     check_fits, fit_entry, identified_params, models_document, params_document, report_text)
@@ -127,8 +128,7 @@ def _segments(args: argparse.Namespace, params: Dict[str, Dict], matched: Dict[s
         return segments_from_csv(args.csv, args.axes), {'data': str(args.csv)}
     plant_params = params['plant_simulator']
     speeds = args.speeds or params[node_name('steering')].get('model.schedule_speeds', [1.54])
-    limits = {axis: (matched[node_name(axis)]['limits.input_min'],
-                     matched[node_name(axis)]['limits.input_max']) for axis in AXES}
+    limits = command_limits(matched)
     excitation = Excitation(duration=args.duration, settle=args.settle)
     if args.ros:
         # Imported here: rclpy only for an experiment over the topics.

@@ -57,9 +57,9 @@ from auv_mpc_ros import identify_cli
 from auv_mpc_ros.core.autopilot import Autopilot, match_plant
 from auv_mpc_ros.core.config import load_params
 from auv_mpc_ros.core.dive_bound import steepest_descent
-from auv_mpc_ros.core.identification import AxisFit, STRUCTURES
+from auv_mpc_ros.core.identification import AxisFit
 from auv_mpc_ros.core.identification_experiment import (
-    Excitation, experiment_controllers, run_experiment)
+    command_limits, Excitation, experiment_controllers, run_experiment)
 from auv_mpc_ros.core.identification_fit import held_out_fit, identify
 from auv_mpc_ros.core.identified_models import (
     identified_params, models_document, params_document)
@@ -119,12 +119,9 @@ def _recover(noise: str, duration: float, seed: int, nominal):
     params = {**params, 'plant_simulator': plant_params}
     plant = _TruthRecorder(make_plant(plant_params))
     matched = match_plant(experiment_controllers(params), 'remus100')
-    limits = {axis: (matched[f'{axis}_controller']['limits.input_min'],
-                     matched[f'{axis}_controller']['limits.input_max'])
-              for axis in STRUCTURES}
     excitation = Excitation(duration=duration, seed=seed)
     segments = run_experiment(plant, Autopilot.from_params(matched), [1.54],
-                              command_limits=limits, excitation=excitation)
+                              command_limits=command_limits(matched), excitation=excitation)
     phase = round(excitation.settle / 0.2) + round(duration / 0.2)
     truth = np.reshape(plant.truth, (len(segments), phase, -1))[:, -segments[0].commands.size:]
     fits = identify(segments, nominal=nominal)

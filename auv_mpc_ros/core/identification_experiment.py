@@ -158,6 +158,12 @@ def experiment_controllers(params_by_node: Mapping[str, Mapping]) -> Dict[str, D
     return params
 
 
+def command_limits(matched: Mapping[str, Mapping]) -> Dict[str, Tuple[float, float]]:
+    """Return each axis' (low, high) command limits (N, rad) of the matched params."""
+    return {axis: (matched[node_name(axis)]['limits.input_min'],
+                   matched[node_name(axis)]['limits.input_max']) for axis in AXES}
+
+
 def experiment_phases(speeds: Sequence[float], axes: Sequence[str], excitation: Excitation,
                       period: float) -> List[Phase]:
     """Return the phases of the experiment: each speed, each axis, at ``period`` s."""

@@ -113,19 +113,24 @@ def _simulated_couplings(structure: Structure, theta: np.ndarray, speed: float,
     return data
 
 
+def operating_speed(segments: Sequence[Segment]) -> float:
+    """Return the operating speed (m/s) of segments fitted together: their mean."""
+    return float(np.mean([segment.speed for segment in segments]))
+
+
 def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
              nominal: Optional[LinearModel] = None) -> AxisFit:
     """
     Fit the structure of the segments' axis (one operating speed) to their data.
 
     :param segments: one or more segments of one axis at (about) one speed.
-    :param nominal: the axis' model as the vehicle file predicts it at this speed, one
-        more start of the fit (the data choose between the starts; it is no prior).
+    :param nominal: the axis' model as the params file flies it at this speed: one more
+        start of the fit and the prior about it (:class:`Prior`).
     :raises IdentificationError: too short, constant (no excitation) or unusable data.
     """
     axis = segments[0].axis
     structure = STRUCTURES[axis]
-    speed = float(np.mean([s.speed for s in segments]))
+    speed = operating_speed(segments)
     sample_time = segments[0].sample_time
     window = settings.window
     records = []
@@ -374,7 +379,7 @@ def identify(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
         groups.setdefault(key, []).append(segment)
     fits: Dict[str, Dict[float, AxisFit]] = {}
     for (axis, _), members in groups.items():
-        speed = float(np.mean([s.speed for s in members]))
-        result = fit_axis(members, settings, nominal(axis, speed) if nominal else None)
+        result = fit_axis(members, settings,
+                          nominal(axis, operating_speed(members)) if nominal else None)
         fits.setdefault(axis, {})[round(result.speed, 3)] = result
     return {axis: dict(sorted(fits[axis].items())) for axis in AXES if axis in fits}
