@@ -161,7 +161,6 @@ class AxisController:
             self._filter = CommandFilter(time_constant, controller.settings.sample_time)
             self._filtered_designs = (filtered_controller,
                                       [filtered_schedule[speed] for speed in speeds])
-            self._filtered_schedule = dict(sorted(filtered_schedule.items()))
         self.holding = False
         self._inside = 0  # control periods the output error has been within the band
         self._regime = 0
@@ -269,7 +268,7 @@ class AxisController:
         """Return the command filter and the filtered hold design by speed (None: none)."""
         if self._filter is None:
             return None
-        return self._filter, self._filtered_schedule
+        return self._filter, dict(zip(self.schedule, self._filtered_designs[1]))
 
     def _all_designs(self):
         """Yield (unscheduled, scheduled) of every design the axis has."""
