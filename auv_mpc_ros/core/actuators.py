@@ -25,6 +25,7 @@ saturated command at once, still rate-limited (see :func:`instant_actuators`).
 
 from dataclasses import astuple, dataclass
 import math
+from typing import Dict, Tuple
 
 import numpy as np
 
@@ -74,6 +75,12 @@ class ActuatorLimits:
             thrust=min(max(commands.thrust, self.thrust_min), self.thrust_max),
             rudder=min(max(commands.rudder, -self.fin_max), self.fin_max),
             stern_plane=min(max(commands.stern_plane, -self.fin_max), self.fin_max))
+
+    def command_ranges(self) -> Dict[str, Tuple[float, float]]:
+        """Return the (low, high) command range of each axis (N for speed, rad for the fins)."""
+        return {'speed': (self.thrust_min, self.thrust_max),
+                'steering': (-self.fin_max, self.fin_max),
+                'depth': (-self.fin_max, self.fin_max)}
 
     def to_array(self) -> np.ndarray:
         """Return the limits as a float array in the order of :data:`LIMIT_FIELDS`."""

@@ -32,10 +32,7 @@ from .vehicle import Commands
 
 def command_ranges(params: Mapping) -> Dict[str, Tuple[float, float]]:
     """Return the actuator range of each axis (N or rad): the vehicle file's actuator limits."""
-    limits = actuator_limits(params)
-    return {'speed': (limits.thrust_min, limits.thrust_max),
-            'steering': (-limits.fin_max, limits.fin_max),
-            'depth': (-limits.fin_max, limits.fin_max)}
+    return actuator_limits(params).command_ranges()
 
 
 class CommandWatch:

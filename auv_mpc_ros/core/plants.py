@@ -56,14 +56,6 @@ def actuator_limits(params: Params) -> ActuatorLimits:
     return plant_vehicle(params).limits
 
 
-#: Controller input limits (min, max) by node, from the vehicle's actuator limits.
-_VEHICLE_INPUT_LIMITS = {
-    'speed_controller': lambda limits: (limits.thrust_min, limits.thrust_max),
-    'steering_controller': lambda limits: (-limits.fin_max, limits.fin_max),
-    'depth_controller': lambda limits: (-limits.fin_max, limits.fin_max),
-}
-
-
 def follow_vehicle_limits(params_by_node: Dict[str, Dict[str, Any]]) -> ActuatorLimits:
     """
     Set the controllers' input limits to the vehicle's actuators, in place; return those.
@@ -72,10 +64,10 @@ def follow_vehicle_limits(params_by_node: Dict[str, Dict[str, Any]]) -> Actuator
     ``limits.follow_vehicle`` is false keeps its ``limits.input_min/max``.
     """
     limits = actuator_limits(params_by_node['plant_simulator'])
-    for node, bounds in _VEHICLE_INPUT_LIMITS.items():
-        params = params_by_node.get(node)
+    for axis, bounds in limits.command_ranges().items():
+        params = params_by_node.get(f'{axis}_controller')  # autopilot.node_name (circular)
         if params is not None and params.get('limits.follow_vehicle', True):
-            params['limits.input_min'], params['limits.input_max'] = bounds(limits)
+            params['limits.input_min'], params['limits.input_max'] = bounds
     return limits
 
 
