@@ -31,75 +31,22 @@ from auv_mpc_ros.core import qp
 from auv_mpc_ros.core.config import default_params_file
 from auv_mpc_ros.core.control_law import StepStatus
 from auv_mpc_ros.core.failsafe import Failsafe
-from auv_mpc_ros.core.plant_base import PlantDivergedError
 from auv_mpc_ros.core.vehicle import Setpoints, VehicleState
-from auv_mpc_ros.core.vehicle_file import load_vehicle
-from auv_mpc_ros.nodes import conversions, qos
+from auv_mpc_ros.nodes import conversions
 from auv_mpc_ros.nodes.controller_node import ControllerNode
 from auv_mpc_ros.nodes.controller_params import check_controller_params
 from auv_mpc_ros.nodes.node_process import spin_until
 from auv_mpc_ros.nodes.param_schema import PLANT_NODE
-from auv_mpc_ros.nodes.plant_simulator import PlantSimulator
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticStatus
 import pytest
 from rcl_interfaces.msg import Log
 import rclpy
 from rclpy.parameter import Parameter
-from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
-from topic_probe import TopicProbe
+from topic_probe import RecordingProbe, values
 
 _namespaces = itertools.count()
 NS = 1_000_000_000
-#: Deep enough that the probe never drops a message of a test.
-_RECORD_QOS = qos.reliable(1000)
-
-
-class Probe(TopicProbe):
-    """Test node: publishes states, clock and set points; records commands, statuses, logs."""
-
-    def __init__(self, ros):
-        super().__init__(ros)
-        node = self.node
-        self.commands = {axis: [] for axis in qos.COMMAND_TOPICS}
-        for axis, topic in qos.COMMAND_TOPICS.items():
-            node.create_subscription(Float64, topic, self.commands[axis].append, _RECORD_QOS)
-        self.statuses = []
-        node.create_subscription(DiagnosticArray, qos.DIAGNOSTICS_TOPIC,
-                                 lambda array: self.statuses.extend(array.status), _RECORD_QOS)
-        self.logs = []
-        node.create_subscription(Log, '/rosout', self.logs.append, _RECORD_QOS)
-
-    def set_clock(self, node, nanoseconds: int) -> None:
-        # Published until it arrives: a first /clock can go out before discovery is done.
-        message = Clock(clock=conversions.time_message(nanoseconds))
-        assert self.ros.spin(lambda: self.clock.publish(message)
-                             or node.get_clock().now().nanoseconds == nanoseconds)
-
-    def feed(self, node, state: VehicleState, nanoseconds: int) -> None:
-        """Set the clock and deliver a state stamped then to ``node``."""
-        self.set_clock(node, nanoseconds)
-        self.publish_state(state, nanoseconds)
-        assert self.ros.spin(lambda: node.inputs.stamp == nanoseconds)
-
-    def step(self, node, axis: str):
-        """Step ``node`` once; return (result, the command published, its status)."""
-        count, statuses = len(self.commands[axis]), len(self.statuses)
-        result = node.step()
-        assert self.ros.spin(lambda: len(self.commands[axis]) == count + 1 and any(
-            s.name == node.get_fully_qualified_name() for s in self.statuses[statuses:]))
-        status = [s for s in self.statuses[statuses:]
-                  if s.name == node.get_fully_qualified_name()][-1]
-        return result, self.commands[axis][-1].data, status
-
-    def logged(self, node, level: int, text: str) -> bool:
-        name = node.get_logger().name
-        return self.ros.spin(lambda: any(log.name == name and log.level == level
-                                         and text in log.msg for log in self.logs))
-
-
-def values(status) -> dict:
-    return {value.key: value.value for value in status.values}
 
 
 def controller(ros, axis, **overrides):
@@ -119,7 +66,7 @@ def reference_command(node, state: VehicleState, previous_input: float) -> float
 
 
 def test_stale_state_holds_then_moves_to_the_failsafe_then_resumes_bumplessly(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     rate = node.params['limits.input_rate_max']
     failsafe = node.params['failsafe.command']
@@ -182,7 +129,7 @@ def test_stale_state_holds_then_moves_to_the_failsafe_then_resumes_bumplessly(ro
 
 def test_the_5_hz_timer_flies_into_the_failsafe_when_the_states_stop(ros):
     # Real time, the node's own timer: states at 20 Hz, then none.
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = ros.add(ControllerNode('depth', namespace=ros.ns, context=ros.context))
     probe.setpoints['depth'].publish(Float64(data=10.0))
     clock = node.get_clock()
@@ -209,7 +156,7 @@ def test_the_5_hz_timer_flies_into_the_failsafe_when_the_states_stop(ros):
 
 
 def test_a_controller_that_never_hears_its_plant_says_so_in_the_log(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = ros.add(ControllerNode('depth', namespace=ros.ns, context=ros.context))
     probe.setpoints['depth'].publish(Float64(data=10.0))
     assert probe.logged(node, Log.WARN, 'no state after')
@@ -219,7 +166,7 @@ def test_a_controller_that_never_hears_its_plant_says_so_in_the_log(ros):
 
 
 def test_bad_states_are_counted_and_reported_warn_until_a_good_one(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'steering')
     probe.setpoints['steering'].publish(Float64(data=0.5))
     good = VehicleState(u=1.54, yaw=0.4, rudder=0.01)
@@ -245,7 +192,7 @@ def test_bad_states_are_counted_and_reported_warn_until_a_good_one(ros):
 
 
 def test_solver_failure_falls_back_counts_and_warns(ros, monkeypatch):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     probe.setpoints['depth'].publish(Float64(data=60.0))  # far, and nosing down at the pitch
     # limit (below): the pitch limit is active, so every step solves the QP
@@ -278,7 +225,7 @@ def test_solver_failure_falls_back_counts_and_warns(ros, monkeypatch):
     ('down', 106.0, 104.0, 102.5),  # abort below 100 + 5 m, back above 105 - 2 m
 ])
 def test_envelope_protection_latches_with_hysteresis(ros, field, outside, hysteresis, inside):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     steering = controller(ros, 'steering')
     failsafe = node.params['failsafe.command']
@@ -307,7 +254,7 @@ def test_envelope_protection_latches_with_hysteresis(ros, field, outside, hyster
 
 
 def test_time_going_back_resets_the_controller_and_the_timer_goes_on(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = ros.add(ControllerNode('speed', namespace=ros.ns, context=ros.context,
                                   parameter_overrides=[Parameter('use_sim_time', value=True)]))
     probe.setpoints['speed'].publish(Float64(data=2.0))
@@ -376,49 +323,3 @@ def test_restarted_controller_reacquires_the_latched_setpoint_bumplessly():
     finally:
         launcher.close(executor, nodes)
         rclpy.shutdown(context=context)
-
-
-def test_plant_saturates_and_ignores_bad_commands_and_reports_them(ros):
-    probe = Probe(ros)
-    node = ros.add(PlantSimulator(namespace=ros.ns, context=ros.context, parameter_overrides=[
-        Parameter('plant', value='linear'), Parameter('diagnostics_period', value=0.05)]))
-    limits = load_vehicle(node.params['vehicle']).limits
-    thrust_max, fin_max = limits.thrust_max, limits.fin_max
-    for axis, value in (('speed', 20.0), ('steering', -0.5), ('depth', math.inf),
-                        ('depth', math.nan)):
-        count = node.rejected_commands + node.saturated_commands
-        probe.command_publishers[axis].publish(Float64(data=value))
-        assert ros.spin(lambda: node.rejected_commands + node.saturated_commands == count + 1)
-    assert (node.saturated_commands, node.rejected_commands) == (2, 2)
-    assert node.commands.stern_plane == 0.0  # the non-finite commands: the actuator holds
-    assert ros.spin(lambda: node.plant.state.thrust == thrust_max
-                    and node.plant.state.rudder == -fin_max)  # saturated by the actuator
-    name = node.get_fully_qualified_name()
-    assert ros.spin(lambda: any(s.name == name and s.level == DiagnosticStatus.WARN
-                                for s in probe.statuses))
-    warned = [s for s in probe.statuses if s.name == name and s.level == DiagnosticStatus.WARN]
-    text = ' '.join(s.message for s in warned)
-    assert 'out-of-range commands saturated' in text and 'non-finite commands ignored' in text
-    assert values(warned[-1])['saturated_commands'] == '2'
-    assert values(warned[-1])['rejected_commands'] == '2'
-    assert probe.logged(node, Log.WARN, 'cmd/thrust command 20.0 outside [0.0, 11.0]')
-    assert probe.logged(node, Log.WARN, 'ignored non-finite cmd/stern_plane command inf')
-    count = len(probe.statuses)  # no new bad commands: back to OK
-    assert ros.spin(lambda: any(s.name == name and s.level == DiagnosticStatus.OK
-                                for s in probe.statuses[count:]))
-
-
-def test_a_stopped_plant_reports_error(ros):
-    probe = Probe(ros)
-    node = ros.add(PlantSimulator(namespace=ros.ns, context=ros.context, parameter_overrides=[
-        Parameter('plant', value='linear')]))
-
-    def diverge(commands, duration):
-        raise PlantDivergedError('injected divergence')
-
-    node.plant.step = diverge
-    assert ros.spin(lambda: node.stopped)
-    name = node.get_fully_qualified_name()
-    assert ros.spin(lambda: any(s.name == name and s.level == DiagnosticStatus.ERROR
-                                and 'injected divergence' in s.message for s in probe.statuses))
-    assert probe.logged(node, Log.ERROR, 'plant stopped at t = 0.000 s: injected divergence')

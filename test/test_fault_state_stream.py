@@ -35,7 +35,8 @@ from rcl_interfaces.msg import Log
 import rclpy
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64, String
-from test_fault_injection import controller, NS, Probe, values
+from test_fault_injection import controller, NS
+from topic_probe import RecordingProbe, values
 
 MS = NS // 1000
 
@@ -46,7 +47,7 @@ def hold_depth(ros, probe, node, depth=10.0):
 
 
 def test_late_duplicates_are_dropped_and_never_reset_the_controller(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     hold_depth(ros, probe, node)
     rate = node.params['limits.input_rate_max']
@@ -70,7 +71,7 @@ def test_late_duplicates_are_dropped_and_never_reset_the_controller(ros):
 
 
 def test_one_future_stamped_pair_does_not_cancel_the_stale_state_failsafe(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     hold_depth(ros, probe, node)
     state = VehicleState(u=1.54, down=10.0)
@@ -89,7 +90,7 @@ def test_one_future_stamped_pair_does_not_cancel_the_stale_state_failsafe(ros):
 
 
 def test_implausible_finite_states_are_rejected_like_nan_ones(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     hold_depth(ros, probe, node)
     good = VehicleState(u=1.54, down=10.0, stern_plane=0.02, thrust=4.0)
@@ -109,7 +110,7 @@ def test_implausible_finite_states_are_rejected_like_nan_ones(ros):
 
 
 def test_odometry_in_the_wrong_frame_is_rejected(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'steering')
     message = conversions.state_to_odometry(VehicleState(u=1.5), conversions.time_message(0))
     message.header.frame_id = 'map'
@@ -120,7 +121,7 @@ def test_odometry_in_the_wrong_frame_is_rejected(ros):
 
 
 def test_a_second_state_publisher_is_an_error_and_a_failsafe(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     hold_depth(ros, probe, node)
     probe.feed(node, VehicleState(u=1.54, down=10.0), NS)
@@ -146,7 +147,7 @@ def test_a_second_state_publisher_is_an_error_and_a_failsafe(ros):
 def test_every_command_keeps_the_rate_limit_whatever_the_state_does(ros):
     # Two vehicles' states mixed (the issue's second plant), envelope failsafes entered
     # and left, a restart of the clock: consecutive commands never step above the limit.
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     hold_depth(ros, probe, node)
     rate = node.params['limits.input_rate_max']
@@ -164,7 +165,7 @@ def test_every_command_keeps_the_rate_limit_whatever_the_state_does(ros):
 
 
 def test_use_sim_time_is_refused_at_run_time_and_the_node_flies_on(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = ros.add(ControllerNode('speed', namespace=ros.ns, context=ros.context))
     result = node.set_parameters([Parameter('use_sim_time', value=True)])[0]
     assert not result.successful and 'use_sim_time cannot change' in result.reason
@@ -176,7 +177,7 @@ def test_use_sim_time_is_refused_at_run_time_and_the_node_flies_on(ros):
 
 
 def test_the_plant_applies_the_vehicle_failsafe_when_a_controller_goes_silent(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     plant = ros.add(PlantSimulator(namespace=ros.ns, context=ros.context, parameter_overrides=[
         Parameter('plant', value='linear'), Parameter('command_stale_periods', value=2.0)]))
     sent = {'speed': 6.0, 'steering': 0.05, 'depth': 0.06}
@@ -204,7 +205,7 @@ def test_the_plant_applies_the_vehicle_failsafe_when_a_controller_goes_silent(ro
 
 
 def test_the_lockstep_plant_says_which_axis_it_waits_for(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     plant = ros.add(PlantSimulator(namespace=ros.ns, context=ros.context, parameter_overrides=[
         Parameter('plant', value='linear'), Parameter('lockstep', value=True),
         Parameter('lockstep_axes', value=['depth'])]))
@@ -213,7 +214,7 @@ def test_the_lockstep_plant_says_which_axis_it_waits_for(ros):
 
 def test_a_volatile_setpoint_publisher_is_heard_and_counted_once(ros):
     # `ros2 topic pub --once` (volatile, gone 0.1 s later) must reach the controller.
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     publisher = probe.node.create_publisher(Float64, qos.SETPOINT_TOPICS['depth'], qos.reliable(1))
     assert ros.spin(lambda: publisher.get_subscription_count() >= 1)
@@ -228,7 +229,7 @@ def test_a_volatile_setpoint_publisher_is_heard_and_counted_once(ros):
 
 
 def test_without_a_setpoint_the_controller_holds_the_current_output_and_flies(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     setpoints = probe.setpoints['depth']
     probe.node.destroy_publisher(setpoints)  # the set-point publisher has gone
     node = ros.add(ControllerNode('depth', namespace=ros.ns, context=ros.context))
@@ -247,7 +248,7 @@ def test_without_a_setpoint_the_controller_holds_the_current_output_and_flies(ro
 
 def test_while_a_setpoint_publisher_is_there_the_controller_waits_for_its_sample(ros):
     # Across processes a latched set point can take seconds: no held output meanwhile.
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth', **{'failsafe.setpoint_wait': 0.0})
     assert ros.spin(lambda: node.count_publishers(node.setpoint_input.topic) >= 1)
     probe.feed(node, VehicleState(u=1.54, down=3.0), NS)
@@ -257,7 +258,7 @@ def test_while_a_setpoint_publisher_is_there_the_controller_waits_for_its_sample
 
 
 def test_setpoint_max_below_the_held_setpoint_is_refused_with_the_reason(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     hold_depth(ros, probe, node, 10.0)
     probe.feed(node, VehicleState(u=1.54, down=10.0), NS)
@@ -270,7 +271,7 @@ def test_setpoint_max_below_the_held_setpoint_is_refused_with_the_reason(ros):
 
 
 def test_heading_beyond_two_pi_warns_and_wrong_type_publishers_are_reported(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'steering')
     probe.setpoints['steering'].publish(Float64(data=100.0))  # degrees typed as radians
     assert ros.spin(lambda: node.setpoint is not None)
@@ -294,7 +295,7 @@ def test_heading_beyond_two_pi_warns_and_wrong_type_publishers_are_reported(ros)
 
 
 def test_a_rejected_setpoint_warning_decays(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     hold_depth(ros, probe, node)
     probe.setpoints['depth'].publish(Float64(data=500.0))
@@ -310,7 +311,7 @@ def test_a_rejected_setpoint_warning_decays(ros):
 
 
 def test_a_lockstep_controller_without_a_setpoint_holds_the_output_while_the_plant_waits(ros):
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     probe.node.destroy_publisher(probe.setpoints['depth'])
     node = ros.add(ControllerNode('depth', namespace=ros.ns, context=ros.context,
                                   parameter_overrides=[Parameter('lockstep', value=True)]))
@@ -325,7 +326,7 @@ def test_a_lockstep_controller_without_a_setpoint_holds_the_output_while_the_pla
 def test_state_age_counts_from_the_arrival_too(ros):
     # A plant whose clock runs 0.15 s ahead (within the tolerance) dies: by its stamp the
     # state is 1.95 s old, by its arrival 2.1 s: the failsafe, not a hold.
-    probe = Probe(ros)
+    probe = RecordingProbe(ros)
     node = controller(ros, 'depth')
     hold_depth(ros, probe, node)
     probe.set_clock(node, 10 * NS)

@@ -12,11 +12,13 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""A test node that publishes on the AUV topics, shared by the node and fault tests."""
+"""Test nodes that publish on the AUV topics (and record), shared by the node and fault tests."""
 
 from auv_mpc_ros.core.vehicle import VehicleState
 from auv_mpc_ros.nodes import conversions, qos
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import Log
 import rclpy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -43,3 +45,54 @@ class TopicProbe:
         stamp = conversions.time_message(nanoseconds)
         self.odom.publish(conversions.state_to_odometry(state, stamp))
         self.actuators.publish(conversions.actuators_message(state, stamp))
+
+
+#: Deep enough that the probe never drops a message of a test.
+_RECORD_QOS = qos.reliable(1000)
+
+
+class RecordingProbe(TopicProbe):
+    """Test node: publishes states, clock and set points; records commands, statuses, logs."""
+
+    def __init__(self, ros):
+        super().__init__(ros)
+        node = self.node
+        self.commands = {axis: [] for axis in qos.COMMAND_TOPICS}
+        for axis, topic in qos.COMMAND_TOPICS.items():
+            node.create_subscription(Float64, topic, self.commands[axis].append, _RECORD_QOS)
+        self.statuses = []
+        node.create_subscription(DiagnosticArray, qos.DIAGNOSTICS_TOPIC,
+                                 lambda array: self.statuses.extend(array.status), _RECORD_QOS)
+        self.logs = []
+        node.create_subscription(Log, '/rosout', self.logs.append, _RECORD_QOS)
+
+    def set_clock(self, node, nanoseconds: int) -> None:
+        # Published until it arrives: a first /clock can go out before discovery is done.
+        message = Clock(clock=conversions.time_message(nanoseconds))
+        assert self.ros.spin(lambda: self.clock.publish(message)
+                             or node.get_clock().now().nanoseconds == nanoseconds)
+
+    def feed(self, node, state: VehicleState, nanoseconds: int) -> None:
+        """Set the clock and deliver a state stamped then to ``node``."""
+        self.set_clock(node, nanoseconds)
+        self.publish_state(state, nanoseconds)
+        assert self.ros.spin(lambda: node.inputs.stamp == nanoseconds)
+
+    def step(self, node, axis: str):
+        """Step ``node`` once; return (result, the command published, its status)."""
+        count, statuses = len(self.commands[axis]), len(self.statuses)
+        result = node.step()
+        assert self.ros.spin(lambda: len(self.commands[axis]) == count + 1 and any(
+            s.name == node.get_fully_qualified_name() for s in self.statuses[statuses:]))
+        status = [s for s in self.statuses[statuses:]
+                  if s.name == node.get_fully_qualified_name()][-1]
+        return result, self.commands[axis][-1].data, status
+
+    def logged(self, node, level: int, text: str) -> bool:
+        name = node.get_logger().name
+        return self.ros.spin(lambda: any(log.name == name and log.level == level
+                                         and text in log.msg for log in self.logs))
+
+
+def values(status) -> dict:
+    return {value.key: value.value for value in status.values}
