@@ -89,6 +89,18 @@ def test_fin_fits_recover_the_linearisation_and_predict_held_out_data(fin_fits):
     assert max(fits['depth'][1.54].poles.real) > 0.0
 
 
+@pytest.mark.parametrize('seed', [1, 3])
+def test_the_depth_fit_holds_on_other_excitation_seeds(seed):
+    # The pitch damping q|q| is half the linear one at 0.01 rad/s, and the fin moves the
+    # rate that much within a sample: interpolated between the samples instead of
+    # simulated over the sub-steps, it took A[2,2] 7.9 % and 9.6 % off on these seeds.
+    plant, segments = _experiment(('depth',), excitation=Excitation(seed=seed))
+    fit = identify(segments)['depth'][1.54]
+    linear = linearise(plant, 1.54)['depth']
+    np.testing.assert_allclose(fit.model.A, linear.A, rtol=0.05, atol=1e-9)
+    np.testing.assert_allclose(fit.model.B, linear.B, rtol=0.05, atol=1e-9)
+
+
 def test_with_sensor_noise_the_fit_stays_in_the_right_basin():
     # From the one equation-error guess of noisy rates the fits went to 206 % (steering) and
     # 2387 % (depth) off; the 95 % intervals of 200 s of noisy data are some 25-70 %.  With

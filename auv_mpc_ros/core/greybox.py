@@ -23,8 +23,9 @@ Besides the paper's linear terms, the force and moment rows carry nuisance terms
 that are fitted and then left out of the model: a bias (trim) and measured
 states of the other axes (roll for steering, surge for depth), so that the
 decoupled block is estimated without their bias.  The quadratic cross-flow
-damping (``N_rr r|r|`` outweighs the linear yaw damping above ~2 deg/s) is not
-separated: the fitted damping is that of the excitation's amplitude.
+damping (``N_rr r|r|`` outweighs the linear yaw damping above ~2.5 deg/s, ``M_qq
+q|q|`` the linear pitch damping above ~1.3 deg/s) is such a nuisance term too, an
+input of the previous fit's simulated states (:func:`substep_states`).
 
 Within each sample the fin moves along the fitted servo (first-order lag with a
 slew limit) from its measured position to the next one; the states are
@@ -199,6 +200,25 @@ def reconstruct_inputs(structure: Structure, data: np.ndarray, commands: np.ndar
     share = ((np.arange(SUBSTEPS) + 0.5) / SUBSTEPS)[None, :, None]
     couplings = data[:-1, None, n + 1:] * (1.0 - share) + data[1:, None, n + 1:] * share
     return np.concatenate([middle[:, :, None], couplings], axis=2)
+
+
+def substep_states(structure: Structure, theta: np.ndarray, speed: float, sample_time: float,
+                   states: np.ndarray, inputs: np.ndarray) -> np.ndarray:
+    """
+    Return the states at the sub-instants of each sample: (samples - 1, SUBSTEPS + 1, n).
+
+    Each sample starts from its row of ``states`` (samples x n, e.g. a simulation of
+    ``theta``) and is integrated exactly over the sub-steps with ``inputs`` (from
+    :func:`reconstruct_inputs`) held over each: a measured-input structure only.
+    """
+    A, B, E, bias, _ = structure.matrices(theta, speed)
+    phi_h, gamma_h = zoh(A, np.column_stack([B, E, bias]), sample_time / SUBSTEPS)
+    path = np.empty((states.shape[0] - 1, SUBSTEPS + 1, structure.n))
+    path[:, 0] = states[:-1, :structure.n]
+    for j in range(SUBSTEPS):
+        path[:, j + 1] = (path[:, j] @ phi_h.T + inputs[:, j] @ gamma_h[:, :-1].T
+                          + gamma_h[:, -1])
+    return path
 
 
 def sampled(structure: Structure, theta: np.ndarray, speed: float,

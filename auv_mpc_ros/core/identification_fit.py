@@ -35,7 +35,7 @@ from scipy.optimize import least_squares
 from scipy.signal import ss2zpk
 
 from .greybox import (fit_actuator, GUESS_SMOOTHING, initial_guess, predict,
-                      reconstruct_inputs, sampled, Structure, thrust_lag)
+                      reconstruct_inputs, sampled, Structure, substep_states, thrust_lag)
 from .identification import (AXES, AxisFit, FitSettings, IdentificationError, Segment,
                              STRUCTURES)
 from .identification_prior import Prior, with_model
@@ -90,10 +90,14 @@ def _simulated_couplings(structure: Structure, theta: np.ndarray, speed: float,
                          sample_time: float, data: np.ndarray, inputs: np.ndarray, window: int,
                          scale: np.ndarray) -> np.ndarray:
     """
-    Return ``data`` with each quadratic coupling (``r|r|``) of the model's simulated state.
+    Return ``inputs`` with each quadratic coupling (``r|r|``) of the model's simulated state.
 
-    The simulation is that of the fit: windows from their best initial states
-    (the last one ends with the record).
+    The simulation is that of the fit: windows from their best initial states (the
+    last one ends with the record), then within each sample over its sub-steps, each
+    sub-step's term the mean of those at its ends.  Interpolated between the samples
+    instead, the pitch damping ``q|q|`` (half the linear damping at 0.01 rad/s on
+    remus100, and the fin moves the rate that much within a sample) took the
+    noise-free depth A[2,2] 8-10 % off on three excitation seeds of four.
     """
     windows = _Windows.cut(structure, data, inputs, window)
     predicted = _predict_all(structure, theta, speed, sample_time, [windows], scale)[0]
@@ -103,14 +107,16 @@ def _simulated_couplings(structure: Structure, theta: np.ndarray, speed: float,
     tail = _Windows.cut(structure, data[-window - 1:], inputs[-window:], window)
     simulated[-window - 1:] = _predict_all(structure, theta, speed, sample_time, [tail],
                                            scale)[0][0]
-    data = data.copy()
+    path = substep_states(structure, theta, speed, sample_time, simulated, inputs)
+    inputs = inputs.copy()
     names = structure.fields + structure.nuisance
     for c, name in enumerate(structure.coupling):
         base = name.split('|')[0]
         if name.endswith('|') and base in names:
-            values = simulated[:, names.index(base)]
-            data[:, structure.n + 1 + c] = values * np.abs(values)
-    return data
+            values = path[:, :, names.index(base)]
+            values = values * np.abs(values)
+            inputs[:, :, 1 + c] = 0.5 * (values[:, 1:] + values[:, :-1])
+    return inputs
 
 
 def operating_speed(segments: Sequence[Segment]) -> float:
@@ -187,12 +193,10 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
     for _ in range(settings.passes):
         fit_windows, held_windows = [], []
         for data, commands, split, path in records:
-            if theta is not None:
-                data = _simulated_couplings(structure, theta, speed, sample_time, data,
-                                            reconstruct_inputs(structure, data, commands, servo,
-                                                               sample_time, path),
-                                            window, scale)
             inputs = reconstruct_inputs(structure, data, commands, servo, sample_time, path)
+            if theta is not None:
+                inputs = _simulated_couplings(structure, theta, speed, sample_time, data,
+                                              inputs, window, scale)
             fit_windows.append(_Windows.cut(structure, data[:split + 1], inputs[:split],
                                             window))
             held_windows.append(_Windows.cut(structure, data[split:], inputs[split:], window))
@@ -333,13 +337,11 @@ def held_out_fit(fit: AxisFit, segments: Sequence[Segment],
         data = segment.model_data()
         split = int(round(data.shape[0] * (1.0 - settings.holdout)))
         scale = _noise_levels(data[:, :structure.simulated])
-        data = _simulated_couplings(structure, theta, fit.speed, segment.sample_time, data,
-                                    reconstruct_inputs(structure, data, segment.commands, servo,
-                                                       segment.sample_time,
-                                                       segment.actuator_path),
-                                    settings.window, scale)
-        inputs = reconstruct_inputs(structure, data, segment.commands, servo,
-                                    segment.sample_time, segment.actuator_path)
+        inputs = _simulated_couplings(
+            structure, theta, fit.speed, segment.sample_time, data,
+            reconstruct_inputs(structure, data, segment.commands, servo, segment.sample_time,
+                               segment.actuator_path),
+            settings.window, scale)
         windows.append(_Windows.cut(structure, data[split:], inputs[split:], settings.window))
     return _held_out_fit(structure, theta, fit.speed, segments[0].sample_time, windows,
                          scale)[0]
