@@ -26,6 +26,7 @@ from auv_mpc_ros.core.identification import (
 from auv_mpc_ros.core.identification_experiment import (
     Excitation, experiment_controllers, run_experiment, segments_from_csv)
 from auv_mpc_ros.core.identification_fit import identify
+from auv_mpc_ros.core.models import depth_model
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.plotting import write_csv
 from auv_mpc_ros.core.remus100 import linearise
@@ -99,6 +100,20 @@ def test_the_depth_fit_holds_on_other_excitation_seeds(seed):
     linear = linearise(plant, 1.54)['depth']
     np.testing.assert_allclose(fit.model.A, linear.A, rtol=0.05, atol=1e-9)
     np.testing.assert_allclose(fit.model.B, linear.B, rtol=0.05, atol=1e-9)
+
+
+def test_the_paper_linear_plant_with_its_instantaneous_fins_is_recovered():
+    # Its fins reach each command at once: the servo fit took the guessed 1 rad/s slew
+    # limit, which the fin path then flew, and the sub-step inputs were the means of the
+    # sub-steps' ends (half a sub-step late): the depth A[2,2] came out 960 % off.
+    plant = make_plant({**PARAMS['plant_simulator'], 'plant': 'linear'})
+    autopilot = Autopilot.from_params(match_plant(experiment_controllers(PARAMS), 'linear'))
+    segments = run_experiment(plant, autopilot, [1.54], ('depth',))
+    fit = identify(segments)['depth'][1.54]
+    assert fit.actuator_time_constant < 1e-3
+    # atol: the paper's heave row has no pitch term (A[1,4] = 0; fitted -0.001)
+    np.testing.assert_allclose(fit.model.A, depth_model().A, rtol=0.05, atol=0.01)
+    np.testing.assert_allclose(fit.model.B, depth_model().B, rtol=0.05, atol=1e-9)
 
 
 def test_with_sensor_noise_the_fit_stays_in_the_right_basin():

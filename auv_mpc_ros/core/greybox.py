@@ -154,29 +154,53 @@ def fit_actuator(position: np.ndarray, commands: np.ndarray,
     def residuals(logs):
         tau, rate = np.exp(logs)
         return actuator_path(position[:-1], commands[:-1], tau, rate,
-                             sample_time)[:, -1] - position[1:]
+                             sample_time)[0][:, -1] - position[1:]
 
     # In logarithms: a servo much faster than the sample leaves almost no gradient in tau.
     # The rate from the fastest move seen: a slew limit that never binds has no gradient.
     fastest = float(np.abs(np.diff(position)).max(initial=0.0)) / sample_time
     guess = np.log([min(max(thrust_lag(position, commands, sample_time), 2e-3), 4.0),
                     min(max(1.5 * fastest, 2e-3), 50.0)])
-    result = least_squares(residuals, guess, bounds=(np.log([1e-3, 1e-3]), np.log([5.0, 100.0])))
+    lower, upper = np.log([1e-5, 1e-3]), np.log([5.0, 100.0])
+    result = least_squares(residuals, guess, bounds=(lower, upper))
+    # Positions that reach every command within a sample bound the servo from below only:
+    # take the fastest the data allow (the paper's instantaneous fins), not the guess.
+    tolerance = np.sqrt(np.mean(result.fun ** 2)) + 1e-9 * float(np.ptp(position))
+    for faster in ((lower[0], upper[1]), (result.x[0], upper[1]), (lower[0], result.x[1])):
+        if np.sqrt(np.mean(residuals(np.array(faster)) ** 2)) <= tolerance:
+            return float(np.exp(faster[0])), float(np.exp(faster[1]))
     tau, rate = np.exp(result.x)
     return float(tau), float(rate)
 
 
 def actuator_path(start: np.ndarray, commands: np.ndarray, tau: float, rate: float,
-                  sample_time: float) -> np.ndarray:
-    """Positions at the SUBSTEPS + 1 sub-instants of each sample (lag with a slew limit)."""
+                  sample_time: float) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return the servo's positions at the SUBSTEPS + 1 sub-instants and its mean over each sub-step.
+
+    The servo ``p' = clip((command - p) / tau, -rate, rate)`` (the plant's), solved
+    exactly from each ``start``: at the slew limit while the gap exceeds ``rate * tau``,
+    then exponentially.  The means (samples x SUBSTEPS) are the inputs a sub-step's
+    exact integration takes: the mean of a sub-step's end positions made a servo
+    much faster than the sub-step (the paper's instantaneous fins) act half a
+    sub-step late.
+    """
     h = sample_time / SUBSTEPS
-    approach = 1.0 - math.exp(-h / tau)
     path = np.empty((start.size, SUBSTEPS + 1))
+    mean = np.empty((start.size, SUBSTEPS))
     path[:, 0] = start
     for j in range(SUBSTEPS):
-        path[:, j + 1] = path[:, j] + np.clip((commands - path[:, j]) * approach,
-                                              -rate * h, rate * h)
-    return path
+        gap = commands - path[:, j]
+        size = np.abs(gap)
+        slewing = np.minimum(np.maximum(size - rate * tau, 0.0) / rate, h)
+        rest = h - slewing
+        left = size - rate * slewing  # the gap when the exponential part begins
+        decay = np.exp(-rest / tau)
+        path[:, j + 1] = commands - np.sign(gap) * left * decay
+        integral = (path[:, j] * slewing + np.sign(gap) * rate * slewing ** 2 / 2.0
+                    + commands * rest - np.sign(gap) * left * tau * (1.0 - decay))
+        mean[:, j] = integral / h
+    return path, mean
 
 
 def reconstruct_inputs(structure: Structure, data: np.ndarray, commands: np.ndarray,
@@ -193,10 +217,15 @@ def reconstruct_inputs(structure: Structure, data: np.ndarray, commands: np.ndar
     if not structure.measured_input:
         return np.repeat(commands[:-1, None, None], SUBSTEPS, axis=1)
     n = structure.n
-    path = measured_path[:-1].copy() if measured_path is not None else \
-        actuator_path(data[:-1, n], commands[:-1], servo[0], servo[1], sample_time)
-    path += (data[1:, n] - path[:, -1])[:, None] * np.linspace(0.0, 1.0, SUBSTEPS + 1)[None, :]
-    middle = 0.5 * (path[:, 1:] + path[:, :-1])
+    if measured_path is not None:
+        path = measured_path[:-1]
+        middle = 0.5 * (path[:, 1:] + path[:, :-1])
+    else:
+        path, middle = actuator_path(data[:-1, n], commands[:-1], servo[0], servo[1],
+                                     sample_time)
+    # Bent to meet the next measured position: a ramp, whose sub-step means are its mid-values.
+    middle = middle + (data[1:, n] - path[:, -1])[:, None] * (
+        (np.arange(SUBSTEPS) + 0.5) / SUBSTEPS)[None, :]
     share = ((np.arange(SUBSTEPS) + 0.5) / SUBSTEPS)[None, :, None]
     couplings = data[:-1, None, n + 1:] * (1.0 - share) + data[1:, None, n + 1:] * share
     return np.concatenate([middle[:, :, None], couplings], axis=2)
