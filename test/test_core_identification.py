@@ -24,9 +24,9 @@ from auv_mpc_ros.core.greybox import predict, SUBSTEPS
 from auv_mpc_ros.core.identification import (
     FitSettings, IdentificationError, Segment, speed_model_params)
 from auv_mpc_ros.core.identification_experiment import (
-    Excitation, experiment_controllers, run_experiment, segments_from_csv)
+    command_limits, Excitation, experiment_controllers, run_experiment, segments_from_csv)
 from auv_mpc_ros.core.identification_fit import identify
-from auv_mpc_ros.core.models import depth_model
+from auv_mpc_ros.core.models import depth_model, steering_model
 from auv_mpc_ros.core.plants import make_plant
 from auv_mpc_ros.core.plotting import write_csv
 from auv_mpc_ros.core.remus100 import linearise
@@ -102,18 +102,23 @@ def test_the_depth_fit_holds_on_other_excitation_seeds(seed):
     np.testing.assert_allclose(fit.model.B, linear.B, rtol=0.05, atol=1e-9)
 
 
-def test_the_paper_linear_plant_with_its_instantaneous_fins_is_recovered():
+def test_the_paper_linear_plant_is_recovered():
     # Its fins reach each command at once: the servo fit took the guessed 1 rad/s slew
     # limit, which the fin path then flew, and the sub-step inputs were the means of the
-    # sub-steps' ends (half a sub-step late): the depth A[2,2] came out 960 % off.
+    # sub-steps' ends (half a sub-step late): the depth A[2,2] came out 960 % off.  It does
+    # not roll: the steering fit stopped with "no excitation: p is constant".
     plant = make_plant({**PARAMS['plant_simulator'], 'plant': 'linear'})
-    autopilot = Autopilot.from_params(match_plant(experiment_controllers(PARAMS), 'linear'))
-    segments = run_experiment(plant, autopilot, [1.54], ('depth',))
-    fit = identify(segments)['depth'][1.54]
-    assert fit.actuator_time_constant < 1e-3
-    # atol: the paper's heave row has no pitch term (A[1,4] = 0; fitted -0.001)
-    np.testing.assert_allclose(fit.model.A, depth_model().A, rtol=0.05, atol=0.01)
-    np.testing.assert_allclose(fit.model.B, depth_model().B, rtol=0.05, atol=1e-9)
+    matched = match_plant(experiment_controllers(PARAMS), 'linear')
+    fits = identify(run_experiment(plant, Autopilot.from_params(matched), [1.54],
+                                   ('steering', 'depth'), command_limits(matched)))
+    for axis, model in (('steering', steering_model()), ('depth', depth_model())):
+        fit = fits[axis][1.54]
+        assert fit.actuator_time_constant < 1e-3
+        assert min(fit.fit.values()) >= 99.0, (axis, fit.fit)
+        # atol: the paper's heave row has no pitch term (A[1,4] = 0; fitted -0.001)
+        np.testing.assert_allclose(fit.model.A, model.A, rtol=0.05, atol=0.01)
+        np.testing.assert_allclose(fit.model.B, model.B, rtol=0.05, atol=1e-9)
+    assert set(fits['steering'][1.54].fit) == {'v', 'r', 'psi'}  # no roll states
 
 
 def test_with_sensor_noise_the_fit_stays_in_the_right_basin():

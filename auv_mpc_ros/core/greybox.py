@@ -33,7 +33,7 @@ integrated over :data:`SUBSTEPS` sub-steps by the exact exponential of the
 linear part, the coupling inputs held over each sub-step.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 from typing import List, Optional, Tuple
 
@@ -112,6 +112,15 @@ class Structure:
         indices = [int(k) - 1 for k in name[2:-1].split(',')] if name[:2] in ('A[', 'B[') \
             else [self.size]
         return max(indices) < self.size
+
+    def without_nuisance(self) -> 'Structure':
+        """Return the structure without its nuisance states (for a vehicle that does not roll)."""
+        size = self.size
+        return replace(self, free_A=tuple((i, j) for i, j in self.free_A if max(i, j) < size),
+                       free_B=tuple(i for i in self.free_B if i < size),
+                       kinematics=tuple(k for k in self.kinematics if max(k[:2]) < size),
+                       dynamic_rows=tuple(i for i in self.dynamic_rows if i < size),
+                       nuisance=())
 
     def parameter_names(self) -> List[str]:
         """Return the names of the fitted parameters, in vector order."""

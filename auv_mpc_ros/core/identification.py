@@ -95,9 +95,15 @@ class Segment:
                 raise IdentificationError(
                     f'{self.axis} data: non-finite {name} value at sample {bad[0][0]}')
 
-    def model_data(self) -> np.ndarray:
+    @property
+    def still_nuisance(self) -> bool:
+        """Return whether the axis' nuisance states never move (the paper's plant: no roll)."""
+        return all(float(np.ptp(self.states[:, STATE_FIELDS.index(name)])) <= 1e-12
+                   for name in STRUCTURES[self.axis].nuisance)
+
+    def model_data(self, structure: Optional[Structure] = None) -> np.ndarray:
         """Return the measured [model states, actuator position, couplings] columns."""
-        structure = STRUCTURES[self.axis]
+        structure = structure or STRUCTURES[self.axis]
         names = structure.fields + structure.nuisance + (structure.actuator,)
         columns = [self.states[:, STATE_FIELDS.index(name)] for name in names]
         for name in structure.coupling:
@@ -173,6 +179,13 @@ class AxisFit:
     def output_fit(self) -> float:
         """Return the held-out fit (NRMSE %, 100 = perfect) of the axis output."""
         return self.fit[STRUCTURES[self.axis].output]
+
+    @property
+    def structure(self) -> Structure:
+        """Return the structure fitted: the axis', without nuisance states that were still."""
+        structure = STRUCTURES[self.axis]
+        return structure if set(structure.parameter_names()) <= set(self.parameters) \
+            else structure.without_nuisance()
 
 
 def speed_model_params(fits: Mapping[float, AxisFit],

@@ -136,12 +136,14 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
     """
     axis = segments[0].axis
     structure = STRUCTURES[axis]
+    if structure.nuisance and all(segment.still_nuisance for segment in segments):
+        structure = structure.without_nuisance()
     speed = operating_speed(segments)
     sample_time = segments[0].sample_time
     window = settings.window
     records = []
     for segment in segments:
-        data = segment.model_data()
+        data = segment.model_data(structure)
         split = int(round(data.shape[0] * (1.0 - settings.holdout)))
         need = window * settings.min_windows + 1
         if split < need or data.shape[0] - split < window + 1:
@@ -328,13 +330,13 @@ def held_out_fit(fit: AxisFit, segments: Sequence[Segment],
     measure): each held-out window is predicted from its best initial state, as in
     the fit, and compared with the true states.
     """
-    structure = STRUCTURES[fit.axis]
+    structure = fit.structure
     theta = np.array([fit.parameters[name] for name in structure.parameter_names()])
     servo = (fit.actuator_time_constant, fit.actuator_rate) if structure.measured_input \
         else None
     windows = []
     for segment in segments:
-        data = segment.model_data()
+        data = segment.model_data(structure)
         split = int(round(data.shape[0] * (1.0 - settings.holdout)))
         scale = _noise_levels(data[:, :structure.simulated])
         inputs = _simulated_couplings(
