@@ -124,11 +124,11 @@ def _experiment_params(args: argparse.Namespace) -> Dict[str, Dict]:
 
 
 def _segments(args: argparse.Namespace, params: Dict[str, Dict], matched: Dict[str, Dict]):
+    limits = command_limits(matched)
     if args.csv is not None:
-        return segments_from_csv(args.csv, args.axes), {'data': str(args.csv)}
+        return segments_from_csv(args.csv, args.axes, limits), {'data': str(args.csv)}
     plant_params = params['plant_simulator']
     speeds = args.speeds or params[node_name('steering')].get('model.schedule_speeds', [1.54])
-    limits = command_limits(matched)
     excitation = Excitation(duration=args.duration, settle=args.settle)
     if args.ros:
         # Imported here: rclpy only for an experiment over the topics.

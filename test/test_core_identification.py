@@ -268,6 +268,26 @@ def test_recorded_csv_becomes_segments(tmp_path):
         segments_from_csv(bad)
 
 
+def test_recorded_commands_beyond_the_fin_limit_are_clipped(tmp_path):
+    # An autopilot that asks for more than the fins travel (here the experiment unclipped,
+    # on the linear plant whose fins saturate at 0.237 rad): the servo was fitted towards the
+    # commands the fins never reached, and the held-out yaw rate fit was 93 %.
+    plant = make_plant({**PARAMS['plant_simulator'], 'plant': 'linear'})
+    matched = match_plant(experiment_controllers(PARAMS), 'linear')
+    segment = run_experiment(plant, Autopilot.from_params(matched), [1.54], ('steering',))[0]
+    assert np.abs(segment.commands).max() > 0.25
+    columns = ['time', 'command_rudder'] + [f'measured_{name}' for name in STATE_FIELDS]
+    table = np.column_stack([np.arange(segment.commands.size) * segment.sample_time,
+                             segment.commands, segment.states])
+    path = tmp_path / 'saturated.csv'
+    np.savetxt(path, table, delimiter=',', header=','.join(columns), comments='')
+    recorded = segments_from_csv(path, ('steering',), command_limits(matched))
+    assert np.abs(recorded[0].commands).max() == pytest.approx(0.237)
+    fit = identify(recorded)['steering'][1.54]
+    assert min(fit.fit.values()) >= 99.0, fit.fit
+    np.testing.assert_allclose(fit.model.A, steering_model().A, rtol=0.05, atol=1e-9)
+
+
 def test_cli_writes_a_params_file_the_autopilot_flies_with(tmp_path, capsys, ros):
     out = tmp_path / 'identified'
     code = identify_cli.main(['--axes', 'steering', '--speeds', '1.54', '--duration', '120',

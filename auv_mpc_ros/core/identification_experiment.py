@@ -259,13 +259,18 @@ def required_columns(axes: Sequence[str] = AXES) -> List[str]:
     return ['time', 'measured_u'] + [c for c in dict.fromkeys(columns) if c != 'measured_u']
 
 
-def segments_from_csv(path: Path, axes: Sequence[str] = AXES) -> List[Segment]:
+def segments_from_csv(path: Path, axes: Sequence[str] = AXES,
+                      command_limits: Optional[Mapping[str, Tuple[float, float]]] = None
+                      ) -> List[Segment]:
     """
     Read a recorded run (``trajectory.csv`` of auv_mpc_sim, or any CSV with the columns).
 
     Needs ``time`` (s, uniform steps), ``measured_<field>`` of every state the
     axes use and ``command_<thrust|rudder|stern_plane>``; the operating speed is
     the mean measured surge speed.  IdentificationError naming what is missing.
+
+    :param command_limits: (low, high) per axis the actuators saturate at: a recorded
+        command beyond them is what the actuator was asked for, not where it went.
     """
     try:
         with open(path) as stream:
@@ -292,5 +297,8 @@ def segments_from_csv(path: Path, axes: Sequence[str] = AXES) -> List[Segment]:
         if f'measured_{name}' in columns:
             states[:, i] = columns[f'measured_{name}']
     speed = float(np.nanmean(columns['measured_u']))
-    return [Segment(axis, speed, sample_time, states, columns[f'command_{COMMAND_FIELDS[axis]}'])
+    limits = command_limits or {}
+    return [Segment(axis, speed, sample_time, states,
+                    np.clip(columns[f'command_{COMMAND_FIELDS[axis]}'],
+                            *limits.get(axis, (-math.inf, math.inf))))
             for axis in axes]
