@@ -240,32 +240,14 @@ def reconstruct_inputs(structure: Structure, data: np.ndarray, commands: np.ndar
     return np.concatenate([middle[:, :, None], couplings], axis=2)
 
 
-def substep_states(structure: Structure, theta: np.ndarray, speed: float, sample_time: float,
-                   states: np.ndarray, inputs: np.ndarray) -> np.ndarray:
-    """
-    Return the states at the sub-instants of each sample: (samples - 1, SUBSTEPS + 1, n).
-
-    Each sample starts from its row of ``states`` (samples x n, e.g. a simulation of
-    ``theta``) and is integrated exactly over the sub-steps with ``inputs`` (from
-    :func:`reconstruct_inputs`) held over each: a measured-input structure only.
-    """
-    A, B, E, bias, _ = structure.matrices(theta, speed)
-    phi_h, gamma_h = zoh(A, np.column_stack([B, E, bias]), sample_time / SUBSTEPS)
-    path = np.empty((states.shape[0] - 1, SUBSTEPS + 1, structure.n))
-    path[:, 0] = states[:-1, :structure.n]
-    for j in range(SUBSTEPS):
-        path[:, j + 1] = (path[:, j] @ phi_h.T + inputs[:, j] @ gamma_h[:, :-1].T
-                          + gamma_h[:, -1])
-    return path
-
-
-def sampled(structure: Structure, theta: np.ndarray, speed: float,
+def substep(structure: Structure, theta: np.ndarray, speed: float,
             sample_time: float) -> Tuple[np.ndarray, np.ndarray]:
     """
-    Return Phi and the gains G (SUBSTEPS, states, inputs + 1) of one sample of ``theta``.
+    Return phi_h and gamma_h of one sub-step of ``theta`` (``sample_time`` / SUBSTEPS s).
 
-    x[k+1] = Phi x[k] + sum_j G_j [u_kj; 1]: the exact response to inputs held
-    over each sub-step (the last column carries the bias).
+    x(t + h) = phi_h x(t) + gamma_h [u; 1]: the exact response to the inputs u held
+    over the sub-step (the last column carries the bias); for the speed structure x
+    ends with the lagged thrust and u is the command.
     """
     A, B, E, bias, tau = structure.matrices(theta, speed)
     n = structure.n
@@ -279,12 +261,41 @@ def sampled(structure: Structure, theta: np.ndarray, speed: float,
         inputs = np.zeros((n + 1, 1))
         inputs[n, 0] = 1.0 / tau
         bias = np.append(bias, 0.0)
-    phi_h, gamma_h = zoh(big, np.column_stack([inputs, bias]), sample_time / SUBSTEPS)
+    return zoh(big, np.column_stack([inputs, bias]), sample_time / SUBSTEPS)
+
+
+def sampled(structure: Structure, theta: np.ndarray, speed: float,
+            sample_time: float) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return Phi and the gains G (SUBSTEPS, states, inputs + 1) of one sample of ``theta``.
+
+    x[k+1] = Phi x[k] + sum_j G_j [u_kj; 1]: the exact response to inputs held
+    over each sub-step (:func:`substep`).
+    """
+    phi_h, gamma_h = substep(structure, theta, speed, sample_time)
     gains = np.empty((SUBSTEPS,) + gamma_h.shape)
     gains[-1] = gamma_h
     for j in range(SUBSTEPS - 2, -1, -1):
         gains[j] = phi_h @ gains[j + 1]
     return np.linalg.matrix_power(phi_h, SUBSTEPS), gains
+
+
+def substep_states(structure: Structure, theta: np.ndarray, speed: float, sample_time: float,
+                   states: np.ndarray, inputs: np.ndarray) -> np.ndarray:
+    """
+    Return the states at the sub-instants of each sample: (samples - 1, SUBSTEPS + 1, n).
+
+    Each sample starts from its row of ``states`` (samples x n, e.g. a simulation of
+    ``theta``) and is integrated exactly over the sub-steps with ``inputs`` (from
+    :func:`reconstruct_inputs`) held over each: a measured-input structure only.
+    """
+    phi_h, gamma_h = substep(structure, theta, speed, sample_time)
+    path = np.empty((states.shape[0] - 1, SUBSTEPS + 1, structure.n))
+    path[:, 0] = states[:-1, :structure.n]
+    for j in range(SUBSTEPS):
+        path[:, j + 1] = (path[:, j] @ phi_h.T + inputs[:, j] @ gamma_h[:, :-1].T
+                          + gamma_h[:, -1])
+    return path
 
 
 def predict(phi: np.ndarray, gains: np.ndarray, measured: np.ndarray, inputs: np.ndarray,

@@ -60,6 +60,11 @@ AXES = tuple(STRUCTURES)
 _SMOOTHING = 11
 
 
+def never_moves(values: np.ndarray) -> bool:
+    """Return whether a recorded signal is constant (spread at most 1e-12 of its unit)."""
+    return float(np.ptp(values)) <= 1e-12
+
+
 @dataclass(frozen=True)
 class Segment:
     """
@@ -98,7 +103,7 @@ class Segment:
     @property
     def still_nuisance(self) -> bool:
         """Return whether the axis' nuisance states never move (the paper's plant: no roll)."""
-        return all(float(np.ptp(self.states[:, STATE_FIELDS.index(name)])) <= 1e-12
+        return all(never_moves(self.states[:, STATE_FIELDS.index(name)])
                    for name in STRUCTURES[self.axis].nuisance)
 
     def model_data(self, structure: Optional[Structure] = None) -> np.ndarray:

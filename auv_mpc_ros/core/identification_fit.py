@@ -36,8 +36,8 @@ from scipy.signal import ss2zpk
 
 from .greybox import (fit_actuator, GUESS_SMOOTHING, initial_guess, predict,
                       reconstruct_inputs, sampled, Structure, substep_states, thrust_lag)
-from .identification import (AXES, AxisFit, FitSettings, IdentificationError, Segment,
-                             STRUCTURES)
+from .identification import (AXES, AxisFit, FitSettings, IdentificationError,
+                             never_moves, Segment, STRUCTURES)
 from .identification_prior import Prior, with_model
 from .models import LinearModel
 
@@ -191,11 +191,13 @@ def fit_axis(segments: Sequence[Segment], settings: FitSettings = FitSettings(),
     prior = None if nominal is None else \
         Prior.about(structure, nominal, fit_data, settings.prior_width)
     scale = _noise_levels(fit_data[:, :structure.simulated])
+    # The fin path (or the held thrust command) is the same in every pass.
+    measured_inputs = [reconstruct_inputs(structure, data, commands, servo, sample_time, path)
+                       for data, commands, _, path in records]
     theta = None
     for _ in range(settings.passes):
         fit_windows, held_windows = [], []
-        for data, commands, split, path in records:
-            inputs = reconstruct_inputs(structure, data, commands, servo, sample_time, path)
+        for (data, _, split, _), inputs in zip(records, measured_inputs):
             if theta is not None:
                 inputs = _simulated_couplings(structure, theta, speed, sample_time, data,
                                               inputs, window, scale)
@@ -298,7 +300,7 @@ def _check_excitation(axis: str, structure: Structure, data: np.ndarray,
         raise IdentificationError(
             f'no excitation: the {structure.actuator} command is constant in the {axis} data')
     for k in structure.dynamic_rows:
-        if float(np.ptp(data[:, k])) <= 1e-12:
+        if never_moves(data[:, k]):
             raise IdentificationError(
                 f'no excitation: {structure.simulated_names[k]} is constant in the {axis} data')
 
