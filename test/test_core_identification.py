@@ -39,11 +39,14 @@ import pytest
 PARAMS = load_params()
 
 
-def _experiment(axes, duration=Excitation().duration, excitation=None):
-    plant = make_plant(PARAMS['plant_simulator'])
-    autopilot = Autopilot.from_params(match_plant(experiment_controllers(PARAMS), 'remus100'))
+def _experiment(axes, duration=Excitation().duration, excitation=None, plant='remus100',
+                clipped=False):
+    """Fly the experiment of ``axes`` at 1.54 m/s (``clipped``: commands within the limits)."""
+    vehicle = make_plant({**PARAMS['plant_simulator'], 'plant': plant})
+    matched = match_plant(experiment_controllers(PARAMS), plant)
     excitation = excitation or Excitation(duration=duration)
-    return plant, run_experiment(plant, autopilot, [1.54], axes, excitation=excitation)
+    return vehicle, run_experiment(vehicle, Autopilot.from_params(matched), [1.54], axes,
+                                   command_limits(matched) if clipped else None, excitation)
 
 
 @pytest.fixture(scope='module')
@@ -107,10 +110,7 @@ def test_the_paper_linear_plant_is_recovered():
     # limit, which the fin path then flew, and the sub-step inputs were the means of the
     # sub-steps' ends (half a sub-step late): the depth A[2,2] came out 960 % off.  It does
     # not roll: the steering fit stopped with "no excitation: p is constant".
-    plant = make_plant({**PARAMS['plant_simulator'], 'plant': 'linear'})
-    matched = match_plant(experiment_controllers(PARAMS), 'linear')
-    fits = identify(run_experiment(plant, Autopilot.from_params(matched), [1.54],
-                                   ('steering', 'depth'), command_limits(matched)))
+    fits = identify(_experiment(('steering', 'depth'), plant='linear', clipped=True)[1])
     for axis, model in (('steering', steering_model()), ('depth', depth_model())):
         fit = fits[axis][1.54]
         assert fit.actuator_time_constant < 1e-3
@@ -272,16 +272,15 @@ def test_recorded_commands_beyond_the_fin_limit_are_clipped(tmp_path):
     # An autopilot that asks for more than the fins travel (here the experiment unclipped,
     # on the linear plant whose fins saturate at 0.237 rad): the servo was fitted towards the
     # commands the fins never reached, and the held-out yaw rate fit was 93 %.
-    plant = make_plant({**PARAMS['plant_simulator'], 'plant': 'linear'})
-    matched = match_plant(experiment_controllers(PARAMS), 'linear')
-    segment = run_experiment(plant, Autopilot.from_params(matched), [1.54], ('steering',))[0]
+    segment, = _experiment(('steering',), plant='linear')[1]
     assert np.abs(segment.commands).max() > 0.25
     columns = ['time', 'command_rudder'] + [f'measured_{name}' for name in STATE_FIELDS]
     table = np.column_stack([np.arange(segment.commands.size) * segment.sample_time,
                              segment.commands, segment.states])
     path = tmp_path / 'saturated.csv'
     np.savetxt(path, table, delimiter=',', header=','.join(columns), comments='')
-    recorded = segments_from_csv(path, ('steering',), command_limits(matched))
+    limits = command_limits(match_plant(experiment_controllers(PARAMS), 'linear'))
+    recorded = segments_from_csv(path, ('steering',), limits)
     assert np.abs(recorded[0].commands).max() == pytest.approx(0.237)
     fit = identify(recorded)['steering'][1.54]
     assert min(fit.fit.values()) >= 99.0, fit.fit
