@@ -99,6 +99,8 @@ def _simulated_couplings(structure: Structure, theta: np.ndarray, speed: float,
     remus100, and the fin moves the rate that much within a sample) took the
     noise-free depth A[2,2] 8-10 % off on three excitation seeds of four.
     """
+    if not any(name.endswith('|') for name in structure.coupling):
+        return inputs  # no quadratic term (speed): nothing to simulate
     windows = _Windows.cut(structure, data, inputs, window)
     predicted = _predict_all(structure, theta, speed, sample_time, [windows], scale)[0]
     simulated = data[:, :structure.simulated].copy()
